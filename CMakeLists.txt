@@ -1,0 +1,54 @@
+# aoval: measures how far screen-space HBAO is from a ray-traced ambient-occlusion ground truth.
+cmake_minimum_required(VERSION 3.25)
+project(aoval VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AO_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
+option(AO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AO_BUILD_TESTS "Build tests and benchmarks" ON)
+set(AO_SHARED_SCENES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes" CACHE PATH
+    "Folder of the real models (../shared/scenes beside the checkout)")
+
+find_package(embree 3.13 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(TBB REQUIRED)
+find_package(hwy REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+
+# Flags live on interface targets, never in CMAKE_CXX_FLAGS (STYLE.md).
+add_library(ao_warnings INTERFACE)
+target_compile_options(ao_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+                       -Wno-missing-field-initializers $<$<BOOL:${AO_WERROR}>:-Werror>)
+# Exact kernels must be bit-identical to their scalar twins: no fused multiply-add contraction.
+add_library(ao_fp INTERFACE)
+target_compile_options(ao_fp INTERFACE -ffp-contract=off -fno-fast-math)
+add_library(ao_sanitize INTERFACE)
+if(AO_SANITIZE)
+  target_compile_options(ao_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(ao_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+add_library(ao_flags INTERFACE)
+target_link_libraries(ao_flags INTERFACE ao_warnings ao_fp ao_sanitize)
+
+add_subdirectory(src)
+add_subdirectory(reference)
+add_subdirectory(hbao_cpu)
+add_subdirectory(tools)
+
+if(AO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

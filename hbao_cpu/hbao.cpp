@@ -1,0 +1,2 @@
+// HBAO: placeholder until implemented.
+#include "ao/core/error.h"

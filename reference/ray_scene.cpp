@@ -1,0 +1,2 @@
+// Embree scene wrapper: placeholder until implemented.
+#include "ao/core/error.h"

@@ -1,0 +1,2 @@
+// exr_io: placeholder until implemented.
+#include "ao/core/error.h"

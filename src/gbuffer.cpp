@@ -1,0 +1,2 @@
+// gbuffer: placeholder until implemented.
+#include "ao/core/error.h"

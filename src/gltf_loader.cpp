@@ -1,0 +1,2 @@
+// gltf_loader: placeholder until implemented.
+#include "ao/core/error.h"

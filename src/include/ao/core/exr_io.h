@@ -1,0 +1,52 @@
+// Multichannel float EXR I/O (OpenImageIO stays private to the core) and atomic file writing.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ao/core/image.h"
+
+namespace ao {
+
+// A set of equally sized named float planes with string/float header attributes.
+struct ChannelImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::pair<std::string, Plane>> channels;  // in file order
+  std::map<std::string, std::string> stringAttributes;
+  std::map<std::string, float> floatAttributes;
+  std::map<std::string, std::vector<float>> matrixAttributes;  // 16 floats, Imath row-vector order
+
+  const Plane* Find(const std::string& name) const;  // nullptr when absent
+  void Add(const std::string& name, Plane plane);     // AO_CHECKs the size
+};
+
+// Writes a float EXR (ZIP compression) atomically. Throws ao::Error on failure.
+void WriteExr(const std::string& path, const ChannelImage& image);
+
+// Reads every channel of an EXR (any pixel type, converted to float). Throws ao::Error naming the
+// file when it cannot be opened, is not an image, is empty, or has an absurd size.
+ChannelImage ReadExr(const std::string& path);
+
+// The AO image every AO producer writes: channel Y (accessibility in [0,1]) and, for the
+// reference, `stderr` (standard error of the mean) and `spp` (samples used).
+struct AoImage {
+  Plane accessibility;  // Y
+  Plane stdError;       // empty unless a reference
+  Plane spp;            // empty unless a reference
+  std::map<std::string, std::string> attributes;  // written as aoval:<key>
+};
+void WriteAoExr(const std::string& path, const AoImage& image);
+AoImage ReadAoExr(const std::string& path);  // requires Y; throws ao::Error on NaN
+
+// Calls write(tmpPath) to produce the file under a temporary name in the target's folder, then
+// renames it to `path`. On any exception the temporary is removed and the exception rethrown, so
+// a failed run never leaves a partial file.
+void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
+void WriteTextFile(const std::string& path, const std::string& text);  // atomically
+std::string ReadTextFile(const std::string& path);  // throws ao::Error naming the file
+
+}  // namespace ao

@@ -1,0 +1,24 @@
+// The JSON record every command can write (DESIGN.md §3): settings, resolved SIMD target, thread
+// count, build type, version, seed, timings and results.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace ao {
+
+// A JSON object pre-filled with {"tool": "aoval", "version", "build_type", "command"}.
+nlohmann::json NewRunRecord(const std::string& command);
+
+// Writes `record` pretty-printed, atomically. Non-finite numbers are refused (AO_CHECK): they
+// would serialise as null and hide a bug.
+void WriteJson(const std::string& path, const nlohmann::json& record);
+
+// Parses a JSON file; throws ao::Error naming the file and the parse position on failure.
+nlohmann::json ReadJson(const std::string& path);
+
+// Milliseconds on a monotonic clock since an arbitrary origin.
+double NowMs();
+
+}  // namespace ao

@@ -1,0 +1,2 @@
+// manifest: placeholder until implemented.
+#include "ao/core/error.h"

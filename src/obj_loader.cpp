@@ -1,0 +1,2 @@
+// obj_loader: placeholder until implemented.
+#include "ao/core/error.h"

@@ -1,0 +1,2 @@
+// sampling: placeholder until implemented.
+#include "ao/core/error.h"

@@ -1,0 +1,2 @@
+// texture_loader: placeholder until implemented.
+#include "ao/core/error.h"

@@ -1,0 +1,22 @@
+# Tests: one folder per module, one kind per executable (unit, simd, determinism, statistical,
+# golden, slow). The module label comes from each folder's directory property.
+include(GoogleTest)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# ao_add_gtest(NAME KIND kind SOURCES ... LIBS ...)
+function(ao_add_gtest name)
+  cmake_parse_arguments(ARG "" "KIND" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} ao_test_support GTest::gtest GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${ARG_KIND})
+endfunction()
+
+add_subdirectory(support)
+add_subdirectory(core)
+add_subdirectory(reference)
+add_subdirectory(hbao)
+add_subdirectory(report)
+add_subdirectory(cli)
+add_subdirectory(bench)

@@ -1,0 +1,1 @@
+# Google Benchmark binaries: run by hand, never as timed tests.

@@ -1,0 +1,1 @@
+set_property(DIRECTORY PROPERTY LABELS core)

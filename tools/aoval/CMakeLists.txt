@@ -1,0 +1,7 @@
+# The aoval command-line tool: one file per subcommand.
+add_executable(aoval
+  main.cpp
+  cmd_gbuffer.cpp
+  cmd_scenes.cpp
+)
+target_link_libraries(aoval PRIVATE ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)

@@ -1,0 +1,6 @@
+# ao_report: metrics, error maps, time-versus-quality curves, HTML/Markdown/JUnit writers.
+add_library(ao_report STATIC
+  metrics.cpp
+)
+target_include_directories(ao_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ao_report PUBLIC ao_core PRIVATE OpenImageIO::OpenImageIO)

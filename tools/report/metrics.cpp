@@ -1,0 +1,2 @@
+// Metrics: placeholder until implemented.
+#include "ao/core/error.h"
