@@ -2,13 +2,14 @@
 // follow DESIGN.md §5; their default parameters are deliberately non-dyadic (0.37, not 0.5), so
 // stratified estimates cannot be exact by accident. Every scene takes the generic parameters
 // `scale` and `tx`, `ty`, `tz`: geometry, camera and radius are scaled about the origin and then
-// translated, which the invariance tests use (DESIGN.md §6).
+// translated, which the invariance tests use (DESIGN.md §6); `flip=1` reverses every winding.
 #include "ao/core/builtin.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -104,8 +105,10 @@ struct Builder {
       Tri(m, ct, a + 1, b + 1);
     }
   }
-  Scene Finish(double scale, glm::dvec3 offset) {
+  Scene Finish(double scale, glm::dvec3 offset, bool flipWinding) {
     for (std::size_t m = 0; m < scene.meshes.size(); ++m) {
+      if (flipWinding)
+        for (glm::uvec3& t : scene.meshes[m].triangles) std::swap(t.y, t.z);
       auto& out = scene.meshes[m].positions;
       out.clear();
       for (const glm::dvec3& p : positions[m]) out.push_back(glm::vec3(p * scale + offset));
@@ -294,6 +297,71 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({1.2, 2.2, 4.3}, {-0.3, 0.55, -1.2}, 50.0);
                    radius = 0.8;
                  }});
+    s.push_back({{"fence", "thin occluders on a floor: a row of poles, a picket fence and a fin a few pixels wide",
+                  {{"pole_radius", 0.023, "radius of the poles, world units"},
+                   {"fin_thickness", 0.011, "thickness of the fin and the pickets, world units"}}},
+                 320, 240,
+                 [](Builder& b, const Params& p, Camera& cam, double& radius) {
+                   const double r = P(p, "pole_radius"), t = P(p, "fin_thickness");
+                   if (!(r > 0.0 && t > 0.0)) throw Error("builtin:fence: pole_radius and fin_thickness must be positive");
+                   const int f = b.NewMesh("floor");
+                   b.Quad(f, {-8, 0, 8}, {8, 0, 8}, {8, 0, -8}, {-8, 0, -8}, 8);
+                   const int poles = b.NewMesh("poles");
+                   for (int i = 0; i < 7; ++i) b.Cylinder(poles, {-1.9 + 0.31 * i, 0, -0.6}, r, 1.1, 12);
+                   const int fence = b.NewMesh("pickets");
+                   for (int i = 0; i < 19; ++i) {
+                     const double x = -0.1 + 0.097 * i;
+                     b.Box(fence, {x, 0, 0.3}, {x + 0.041, 0.67, 0.3 + t});
+                   }
+                   b.Box(fence, {-0.1, 0.47, 0.3 + t}, {1.75, 0.53, 0.3 + 2 * t});  // rail
+                   const int fin = b.NewMesh("fin");
+                   b.Box(fin, {-1.3, 0, 0.9}, {-1.3 + t, 0.83, 1.7});
+                   cam = Persp({0.2, 1.4, 3.3}, {0.0, 0.3, 0.0}, 55.0);
+                   radius = 0.5;
+                 }});
+    s.push_back({{"halo", "a slab floating in front of a wall and a sphere hovering over the floor: depth "
+                          "discontinuities where screen-space AO draws halos",
+                  {{"gap", 0.37, "distance of the slab from the wall, world units"}}},
+                 320, 240,
+                 [](Builder& b, const Params& p, Camera& cam, double& radius) {
+                   const double gap = P(p, "gap");
+                   if (!(gap > 0.0)) throw Error("builtin:halo: gap must be positive");
+                   const int f = b.NewMesh("floor");
+                   b.Quad(f, {-6, 0, 6}, {6, 0, 6}, {6, 0, -2}, {-6, 0, -2}, 8);
+                   const int w = b.NewMesh("wall");
+                   b.Quad(w, {-6, 0, -2}, {6, 0, -2}, {6, 4, -2}, {-6, 4, -2}, 8);
+                   const int slab = b.NewMesh("slab");
+                   b.Box(slab, {-1.4, 0.9, -2 + gap}, {0.3, 2.1, -2 + gap + 0.13});
+                   const int sp = b.NewMesh("sphere");
+                   b.Sphere(sp, {1.1, 0.71, -0.3}, 0.41, 64, 32);
+                   cam = Persp({0.0, 1.5, 3.7}, {0.0, 1.0, -1.5}, 55.0);
+                   radius = 0.9;
+                 }});
+    s.push_back({{"degenerate", "a floor whose tessellation includes zero-area triangles (repeated vertices, "
+                                "collinear vertices) and needle-thin slivers, under a box",
+                  {}},
+                 320, 240,
+                 [](Builder& b, const Params&, Camera& cam, double& radius) {
+                   const int f = b.NewMesh("floor");
+                   b.Quad(f, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5}, 16);
+                   // Zero-area triangles: a repeated vertex and three collinear vertices.
+                   const std::uint32_t a = b.Vertex(f, {0.3, 0, 0.2}), c = b.Vertex(f, {0.9, 0, 0.2});
+                   const std::uint32_t mid = b.Vertex(f, {0.6, 0, 0.2});
+                   b.Tri(f, a, a, c);
+                   b.Tri(f, a, mid, c);
+                   // Slivers lying in the floor plane (coplanar overlap, 1e-6 wide).
+                   for (int i = 0; i < 8; ++i) {
+                     const double z = -1.0 + 0.27 * i;
+                     const std::uint32_t v0 = b.Vertex(f, {-2, 0, z});
+                     const std::uint32_t v1 = b.Vertex(f, {2, 0, z + 1e-6});
+                     const std::uint32_t v2 = b.Vertex(f, {2, 0, z});
+                     b.Tri(f, v0, v1, v2);
+                   }
+                   const int bx = b.NewMesh("box");
+                   b.Box(bx, {-0.7, 0, -0.9}, {0.5, 0.61, 0.1});
+                   cam = Persp({0.9, 1.6, 2.6}, {0.0, 0.0, -0.2}, 55.0);
+                   radius = 0.7;
+                 }});
     return s;
   }();
   return specs;
@@ -318,6 +386,7 @@ const std::vector<BuiltinInfo>& Builtins() {
       info.params.push_back({"tx", 0.0, "translation x after scaling, world units"});
       info.params.push_back({"ty", 0.0, "translation y after scaling, world units"});
       info.params.push_back({"tz", 0.0, "translation z after scaling, world units"});
+      info.params.push_back({"flip", 0.0, "1 reverses the winding of every triangle"});
       v.push_back(std::move(info));
     }
     return v;
@@ -354,7 +423,7 @@ BuiltinScene MakeBuiltin(const std::string& name, const std::map<std::string, do
   double radius = 1.0;
   spec.build(b, resolved, cam, radius);
   BuiltinScene out;
-  out.scene = b.Finish(scale, offset);
+  out.scene = b.Finish(scale, offset, resolved["flip"] != 0.0);
   out.scene.source = "builtin:" + name;
   // Scale and translate the camera with the scene: rotation unchanged, eye moved.
   cam.cameraToWorld[3] = glm::dvec4(glm::dvec3(cam.cameraToWorld[3]) * scale + offset, 1.0);
