@@ -1,6 +1,11 @@
 # ao_hbao: screen-space HBAO (Bavoil, Sainz, Dimitrov 2008), blur and upsampling. Highway is PRIVATE.
+# No -march flags and no per-target Highway macros: Debian's 1.0.3 defaults compile AVX3_DL, AVX3,
+# AVX2, SSE4, SSSE3 and EMU128 and pick the best at run time (STYLE.md).
 add_library(ao_hbao STATIC
   hbao.cpp
+  hbao_scalar.cpp
+  hbao_simd.cpp
 )
-target_include_directories(ao_hbao PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ao_hbao PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ao_hbao PUBLIC ao_core PRIVATE hwy::hwy)

@@ -1,0 +1,89 @@
+// Internal contract between the HBAO pipeline (hbao.cpp), its scalar twins (hbao_scalar.cpp) and
+// the Highway kernels (hbao_simd.cpp). Plain C++ only: no Highway types here.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace ao::hbao_detail {
+
+// Falloff kinds as the kernels see them (W is 1 whenever R is infinite).
+enum FalloffCode : int { kFalloffNone = 0, kFalloffQuadratic = 1, kFalloffLinear = 2, kFalloffTable = 3 };
+
+// Floats added to sin(h0) so that float rounding of positions on an exact plane never registers
+// as occlusion (an open plane must give exactly A = 1). Measured worst case on the tests' planes
+// (1600x1200 grazing perspective, 1-pixel steps) is ~2e-5; 1e-4 leaves a 5x margin and bounds the
+// bias it adds to O by 1e-4 (far below any angle bias in use: 1 deg is 1.7e-2).
+constexpr float kSinEpsilon = 1e-4f;
+// |H|^2 floor before the division, so a sample on the centre texel never divides 0 by 0.
+constexpr float kMinLength2 = 1e-30f;
+
+// All planes share `stride` (floats per row, a multiple of 16) and point at pixel (0,0); each has
+// an apron of at least `apron` pixels on every side (positions: replicated edges for the clamp
+// policy, the sky marker z = 0 for the unoccluded policy) and rows are readable up to
+// x = RoundUp(width, 16) - 1 + apron.
+struct AoKernelArgs {
+  int width = 0, height = 0;      // AO resolution
+  std::ptrdiff_t stride = 0;
+  const float* px = nullptr;      // view-space position S (z < 0 on geometry, 0 = sky/off-screen)
+  const float* py = nullptr;
+  const float* pz = nullptr;
+  const float* tux = nullptr;     // dP/du per AO pixel (tangent frame), view units
+  const float* tuy = nullptr;
+  const float* tuz = nullptr;
+  const float* tvx = nullptr;     // dP/dv per AO pixel
+  const float* tvy = nullptr;
+  const float* tvz = nullptr;
+  const float* stepPx = nullptr;  // per pixel step length in AO pixels; 0 = A is 1 (sky, R < 1 px)
+  int directions = 1, steps = 1;
+  int patternSize = 1;            // >= 1; pixel (x, y) uses pattern entry (x % N, y % N)
+  std::ptrdiff_t tableRowLen = 0;  // >= RoundUp(width, 16)
+  const float* dirCos = nullptr;  // [((y % N) * directions + d) * tableRowLen + x]
+  const float* dirSin = nullptr;
+  const float* jitter = nullptr;  // [(y % N) * tableRowLen + x], in (0, 1]
+  float radius2 = 0, invRadius2 = 0, invRadius = 0;  // R^2, 1/R^2, 1/R (0 for R = inf)
+  float cosBias = 1, sinBias = 0;
+  int falloff = kFalloffNone;
+  const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize
+  int falloffTableSize = 0;
+  float* out = nullptr;           // accessibility, same stride; rows written up to RoundUp(width, 16)
+};
+
+// One pass of the separable cross-bilateral blur. src/depth/dst share `stride` and point at
+// pixel (0,0); src and depth have an apron of >= radius pixels (X pass: columns; Y pass: rows)
+// where depth is 0 (= sky, weight 0). Rows are processed up to x = RoundUp(width, 16) - 1.
+struct BlurKernelArgs {
+  int width = 0, height = 0;
+  std::ptrdiff_t stride = 0;
+  const float* src = nullptr;
+  const float* depth = nullptr;   // linear depth, > 0 on geometry, 0 on sky
+  float* dst = nullptr;
+  int radius = 0;
+  float sharpness = 0;
+  const float* spatial = nullptr;  // [|o|] = o^2 / (2 sigma^2), o in [0, radius]
+  bool vertical = false;
+};
+
+// Rows [y0, y1) of the AO kernel. Scalar twin and Highway dispatch; bit-identical results.
+void AoRowsScalar(const AoKernelArgs& a, int y0, int y1);
+void AoRowsSimd(const AoKernelArgs& a, int y0, int y1);
+void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1);
+void BlurRowsSimd(const BlurKernelArgs& a, int y0, int y1);
+const char* SimdTargetName();  // the target HWY_DYNAMIC_DISPATCH picks now
+
+// exp(x) for x <= 0 by 2^(x log2 e) with a degree-7 Taylor polynomial for 2^f, f in [0,1)
+// (truncation error ln2^8/8! * 2 < 3e-6 relative); x < -87 is clamped to -87. The SIMD kernel evaluates the same operations.
+float ExpNegScalar(float x);
+
+constexpr float kLog2e = 1.44269504088896341f;
+// ln(2)^k / k!, k = 1..7: Taylor coefficients of 2^f = exp(f ln 2).
+constexpr float kExp2C1 = 0.693147180559945309f;
+constexpr float kExp2C2 = 0.240226506959100712f;
+constexpr float kExp2C3 = 0.0555041086648215800f;
+constexpr float kExp2C4 = 0.00961812910762847717f;
+constexpr float kExp2C5 = 0.00133335581464284434f;
+constexpr float kExp2C6 = 0.000154035303933816099f;
+constexpr float kExp2C7 = 0.0000152527338040598403f;
+constexpr float kExpMinArg = -87.0f;
+
+}  // namespace ao::hbao_detail

@@ -1,0 +1,149 @@
+// Scalar twins of the HBAO kernels: the plain C++ statement of the algorithm, in the same
+// operation order as hbao_simd.cpp so both give bit-identical floats (built with -ffp-contract=off).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "hbao_kernels.h"
+
+namespace ao::hbao_detail {
+
+float ExpNegScalar(float x) {
+  const float xc = std::max(x, kExpMinArg);
+  const float y = xc * kLog2e;
+  const float n = std::floor(y);
+  const float f = y - n;
+  float p = kExp2C7;
+  p = p * f + kExp2C6;
+  p = p * f + kExp2C5;
+  p = p * f + kExp2C4;
+  p = p * f + kExp2C3;
+  p = p * f + kExp2C2;
+  p = p * f + kExp2C1;
+  p = p * f + 1.0f;
+  const std::int32_t bits = (static_cast<std::int32_t>(n) + 127) << 23;  // 2^n, n in [-126, 0]
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+namespace {
+
+float Falloff(const AoKernelArgs& a, float h2) {
+  switch (a.falloff) {
+    case kFalloffQuadratic: return 1.0f - h2 * a.invRadius2;  // NVIDIA's HBAO shader: 1 - s^2
+    case kFalloffLinear: return 1.0f - std::sqrt(h2) * a.invRadius;
+    case kFalloffTable: {
+      // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD == scalar).
+      const float s = std::min(std::sqrt(h2) * a.invRadius, 1.0f);
+      const float fi = s * float(a.falloffTableSize - 1);
+      const float i0 = std::min(std::floor(fi), float(a.falloffTableSize - 2));
+      const float frac = fi - i0;
+      const int i = static_cast<int>(i0);
+      const float w0 = a.falloffTable[i];
+      const float w1 = a.falloffTable[i + 1];
+      return w0 + (w1 - w0) * frac;
+    }
+    default: return 1.0f;
+  }
+}
+
+}  // namespace
+
+// Bavoil, Sainz, Dimitrov 2008 (ShaderX7 "Image-Space Horizon-Based Ambient Occlusion"):
+// A = 1 - (1/2pi) Int_theta [sin h(theta) - sin t(theta)] W dtheta  (eq. 3 with the per-sample
+// attenuation of section 3.3), evaluated per direction by the incremental sum
+// WAO += W(r_k) (sin h_k - sin h_{k-1}) starting from h_0 = t + bias.
+void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
+  const std::ptrdiff_t stride = a.stride;
+  const int nd = a.directions;
+  for (int y = y0; y < y1; ++y) {
+    const int patternRow = y % a.patternSize;
+    const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
+    for (int x = 0; x < a.width; ++x) {
+      const std::ptrdiff_t c = row + x;
+      const float step = a.stepPx[c];
+      if (!(step > 0.0f)) {
+        a.out[c] = 1.0f;
+        continue;
+      }
+      const float cx = a.px[c], cy = a.py[c], cz = a.pz[c];
+      const float jit = a.jitter[std::ptrdiff_t(patternRow) * a.tableRowLen + x];
+      float occlusion = 0.0f;
+      for (int d = 0; d < nd; ++d) {
+        const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + d) * a.tableRowLen + x;
+        const float dc = a.dirCos[t], ds = a.dirSin[t];
+        // Tangent T = dP/du du + dP/dv dv (the tangent-angle of eq. 3; Schueler 2005 for the
+        // depth-gradient variant); sin t = T.z / |T| in view space (z towards the eye).
+        const float tx = a.tux[c] * dc + a.tvx[c] * ds;
+        const float ty = a.tuy[c] * dc + a.tvy[c] * ds;
+        const float tz = a.tuz[c] * dc + a.tvz[c] * ds;
+        const float t2 = std::max(tx * tx + ty * ty + tz * tz, kMinLength2);
+        const float sinT = tz / std::sqrt(t2);
+        const float cosT = std::sqrt(std::max(1.0f - sinT * sinT, 0.0f));
+        // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
+        float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
+        sinH = std::min(sinH + kSinEpsilon, 1.0f);
+        float wao = 0.0f;
+        for (int k = 0; k < a.steps; ++k) {
+          const float r = (float(k) + jit) * step;  // jittered first step, then Ns equal steps
+          // Snap to the texel whose centre is nearest to the sample (texel-centre snapping).
+          const int ox = static_cast<int>(std::floor(0.5f + r * dc));
+          const int oy = static_cast<int>(std::floor(0.5f + r * ds));
+          const std::ptrdiff_t s = c + std::ptrdiff_t(oy) * stride + ox;
+          const float hx = a.px[s] - cx;
+          const float hy = a.py[s] - cy;
+          const float hz = a.pz[s] - cz;
+          const float h2 = hx * hx + hy * hy + hz * hz;
+          const float sinh = hz / std::sqrt(std::max(h2, kMinLength2));  // sin h = H.z / |H|
+          const bool valid = a.pz[s] < 0.0f && h2 > 0.0f && h2 <= a.radius2 && sinh > sinH;
+          if (valid) {
+            const float w = Falloff(a, h2);
+            wao = wao + w * (sinh - sinH);
+            sinH = sinh;
+          }
+        }
+        occlusion = occlusion + wao;
+      }
+      const float acc = 1.0f - occlusion / float(nd);
+      a.out[c] = std::min(std::max(acc, 0.0f), 1.0f);
+    }
+  }
+}
+
+// Cross-bilateral blur, one axis: out = a0 + sum_o w_o (a_o - a0) / (1 + sum_o w_o), with
+// w_o = exp(-o^2/(2 sigma^2) - (k (z_o - z0) / z0)^2) (the depth-aware Gaussian of the HBAO
+// paper's section 4; relative depth so it is scale invariant). Written as a0 + weighted
+// differences so a constant image stays exactly constant.
+void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
+  const std::ptrdiff_t stride = a.stride;
+  const std::ptrdiff_t step = a.vertical ? stride : 1;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < a.width; ++x) {
+      const std::ptrdiff_t c = std::ptrdiff_t(y) * stride + x;
+      const float a0 = a.src[c];
+      const float z0 = a.depth[c];
+      if (!(z0 > 0.0f)) {
+        a.dst[c] = a0;
+        continue;
+      }
+      const float invZ = 1.0f / z0;
+      float sumW = 1.0f;
+      float sumWa = 0.0f;
+      for (int o = -a.radius; o <= a.radius; ++o) {
+        if (o == 0) continue;
+        const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
+        const float z = a.depth[s];
+        const float dd = a.sharpness * (z - z0) * invZ;
+        const float e = -(a.spatial[o < 0 ? -o : o] + dd * dd);
+        const float w = z > 0.0f ? ExpNegScalar(e) : 0.0f;
+        sumW = sumW + w;
+        sumWa = sumWa + w * (a.src[s] - a0);
+      }
+      a.dst[c] = a0 + sumWa / sumW;
+    }
+  }
+}
+
+}  // namespace ao::hbao_detail

@@ -1,0 +1,177 @@
+// Highway 1.0.3 dynamic-dispatch HBAO and blur kernels: one lane per pixel of a row, the same
+// operations in the same order as the scalar twins in hbao_scalar.cpp (declared exact: no MulAdd,
+// no Approximate*, -ffp-contract=off), so every target gives bit-identical floats.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "hbao_simd.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "hbao_kernels.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace ao::hbao_detail {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D, class V>
+HWY_INLINE V ExpNeg(D d, V x) {
+  const hn::RebindToSigned<D> di;
+  const V xc = hn::Max(x, hn::Set(d, kExpMinArg));
+  const V y = hn::Mul(xc, hn::Set(d, kLog2e));
+  const V n = hn::Floor(y);
+  const V f = hn::Sub(y, n);
+  V p = hn::Set(d, kExp2C7);
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C6));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C5));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C4));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C3));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C2));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C1));
+  p = hn::Add(hn::Mul(p, f), hn::Set(d, 1.0f));
+  const auto bits = hn::ShiftLeft<23>(hn::Add(hn::ConvertTo(di, n), hn::Set(di, 127)));
+  return hn::Mul(p, hn::BitCast(d, bits));
+}
+
+template <class D, class V>
+HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2) {
+  switch (a.falloff) {
+    case kFalloffQuadratic: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(h2, hn::Set(d, a.invRadius2)));
+    case kFalloffLinear: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(hn::Sqrt(h2), hn::Set(d, a.invRadius)));
+    case kFalloffTable: {
+      const hn::RebindToSigned<D> di;
+      const V s = hn::Min(hn::Mul(hn::Sqrt(h2), hn::Set(d, a.invRadius)), hn::Set(d, 1.0f));
+      const V fi = hn::Mul(s, hn::Set(d, float(a.falloffTableSize - 1)));
+      const V i0 = hn::Min(hn::Floor(fi), hn::Set(d, float(a.falloffTableSize - 2)));
+      const V frac = hn::Sub(fi, i0);
+      const auto i = hn::ConvertTo(di, i0);
+      const V w0 = hn::GatherIndex(d, a.falloffTable, i);
+      const V w1 = hn::GatherIndex(d, a.falloffTable + 1, i);
+      return hn::Add(w0, hn::Mul(hn::Sub(w1, w0), frac));
+    }
+    default: return hn::Set(d, 1.0f);
+  }
+}
+
+// See AoRowsScalar for the equations (Bavoil, Sainz, Dimitrov 2008, eq. 3 and section 3.3).
+void AoRows(const AoKernelArgs& a, int y0, int y1) {
+  const hn::ScalableTag<float> d;
+  const hn::RebindToSigned<decltype(d)> di;
+  using V = hn::Vec<decltype(d)>;
+  const int lanes = int(hn::Lanes(d));
+  const std::ptrdiff_t stride = a.stride;
+  const int nd = a.directions;
+  const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
+  const V cosB = hn::Set(d, a.cosBias), sinB = hn::Set(d, a.sinBias);
+  const V eps = hn::Set(d, kSinEpsilon), minLen2 = hn::Set(d, kMinLength2);
+  const V radius2 = hn::Set(d, a.radius2);
+  const auto strideV = hn::Set(di, std::int32_t(stride));
+  for (int y = y0; y < y1; ++y) {
+    const int patternRow = y % a.patternSize;
+    const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
+    for (int x = 0; x < a.width; x += lanes) {
+      const std::ptrdiff_t c = row + x;
+      const V step = hn::LoadU(d, a.stepPx + c);
+      const auto active = hn::Gt(step, zero);
+      if (hn::AllFalse(d, active)) {
+        hn::StoreU(one, d, a.out + c);
+        continue;
+      }
+      const V cx = hn::LoadU(d, a.px + c), cy = hn::LoadU(d, a.py + c), cz = hn::LoadU(d, a.pz + c);
+      const V tux = hn::LoadU(d, a.tux + c), tuy = hn::LoadU(d, a.tuy + c), tuz = hn::LoadU(d, a.tuz + c);
+      const V tvx = hn::LoadU(d, a.tvx + c), tvy = hn::LoadU(d, a.tvy + c), tvz = hn::LoadU(d, a.tvz + c);
+      const V jit = hn::LoadU(d, a.jitter + std::ptrdiff_t(patternRow) * a.tableRowLen + x);
+      const float* bx = a.px + c;
+      const float* by = a.py + c;
+      const float* bz = a.pz + c;
+      V occlusion = zero;
+      for (int dir = 0; dir < nd; ++dir) {
+        const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + dir) * a.tableRowLen + x;
+        const V dc = hn::LoadU(d, a.dirCos + t), ds = hn::LoadU(d, a.dirSin + t);
+        const V tx = hn::Add(hn::Mul(tux, dc), hn::Mul(tvx, ds));
+        const V ty = hn::Add(hn::Mul(tuy, dc), hn::Mul(tvy, ds));
+        const V tz = hn::Add(hn::Mul(tuz, dc), hn::Mul(tvz, ds));
+        const V t2 = hn::Max(hn::Add(hn::Add(hn::Mul(tx, tx), hn::Mul(ty, ty)), hn::Mul(tz, tz)), minLen2);
+        const V sinT = hn::Div(tz, hn::Sqrt(t2));
+        const V cosT = hn::Sqrt(hn::Max(hn::Sub(one, hn::Mul(sinT, sinT)), zero));
+        V sinH = hn::IfThenElse(hn::Ge(sinT, cosB), one, hn::Add(hn::Mul(sinT, cosB), hn::Mul(cosT, sinB)));
+        sinH = hn::Min(hn::Add(sinH, eps), one);
+        V wao = zero;
+        for (int k = 0; k < a.steps; ++k) {
+          const V r = hn::Mul(hn::Add(hn::Set(d, float(k)), jit), step);
+          const auto ox = hn::ConvertTo(di, hn::Floor(hn::Add(half, hn::Mul(r, dc))));
+          const auto oy = hn::ConvertTo(di, hn::Floor(hn::Add(half, hn::Mul(r, ds))));
+          const auto idx = hn::Add(hn::Add(hn::Mul(oy, strideV), ox), hn::Iota(di, 0));
+          const V sx = hn::GatherIndex(d, bx, idx);
+          const V sy = hn::GatherIndex(d, by, idx);
+          const V sz = hn::GatherIndex(d, bz, idx);
+          const V hx = hn::Sub(sx, cx), hy = hn::Sub(sy, cy), hz = hn::Sub(sz, cz);
+          const V h2 = hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz));
+          const V sinh = hn::Div(hz, hn::Sqrt(hn::Max(h2, minLen2)));
+          const auto valid = hn::And(hn::And(hn::Lt(sz, zero), hn::Gt(h2, zero)),
+                                     hn::And(hn::Le(h2, radius2), hn::Gt(sinh, sinH)));
+          const V w = Falloff(d, a, h2);
+          wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(sinh, sinH))), wao);
+          sinH = hn::IfThenElse(valid, sinh, sinH);
+        }
+        occlusion = hn::Add(occlusion, wao);
+      }
+      const V acc = hn::Sub(one, hn::Div(occlusion, hn::Set(d, float(nd))));
+      const V clamped = hn::Min(hn::Max(acc, zero), one);
+      hn::StoreU(hn::IfThenElse(active, clamped, one), d, a.out + c);
+    }
+  }
+}
+
+// See BlurRowsScalar (cross-bilateral blur, one axis).
+void BlurRows(const BlurKernelArgs& a, int y0, int y1) {
+  const hn::ScalableTag<float> d;
+  using V = hn::Vec<decltype(d)>;
+  const int lanes = int(hn::Lanes(d));
+  const std::ptrdiff_t stride = a.stride;
+  const std::ptrdiff_t step = a.vertical ? stride : 1;
+  const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), k = hn::Set(d, a.sharpness);
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < a.width; x += lanes) {
+      const std::ptrdiff_t c = std::ptrdiff_t(y) * stride + x;
+      const V a0 = hn::LoadU(d, a.src + c);
+      const V z0raw = hn::LoadU(d, a.depth + c);
+      const auto centre = hn::Gt(z0raw, zero);
+      const V z0 = hn::IfThenElse(centre, z0raw, one);  // keeps sky lanes finite; discarded below
+      const V invZ = hn::Div(one, z0);
+      V sumW = one, sumWa = zero;
+      for (int o = -a.radius; o <= a.radius; ++o) {
+        if (o == 0) continue;
+        const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
+        const V z = hn::LoadU(d, a.depth + s);
+        const V dd = hn::Mul(hn::Mul(k, hn::Sub(z, z0)), invZ);
+        const V e = hn::Neg(hn::Add(hn::Set(d, a.spatial[o < 0 ? -o : o]), hn::Mul(dd, dd)));
+        const V w = hn::IfThenElseZero(hn::Gt(z, zero), ExpNeg(d, e));
+        sumW = hn::Add(sumW, w);
+        sumWa = hn::Add(sumWa, hn::Mul(w, hn::Sub(hn::LoadU(d, a.src + s), a0)));
+      }
+      const V out = hn::Add(a0, hn::Div(sumWa, sumW));
+      hn::StoreU(hn::IfThenElse(centre, out, a0), d, a.dst + c);
+    }
+  }
+}
+
+const char* TargetName() { return hwy::TargetName(HWY_TARGET); }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace ao::hbao_detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace ao::hbao_detail {
+
+HWY_EXPORT(AoRows);
+HWY_EXPORT(BlurRows);
+HWY_EXPORT(TargetName);
+
+void AoRowsSimd(const AoKernelArgs& a, int y0, int y1) { HWY_DYNAMIC_DISPATCH(AoRows)(a, y0, y1); }
+void BlurRowsSimd(const BlurKernelArgs& a, int y0, int y1) { HWY_DYNAMIC_DISPATCH(BlurRows)(a, y0, y1); }
+const char* SimdTargetName() { return HWY_DYNAMIC_DISPATCH(TargetName)(); }
+
+}  // namespace ao::hbao_detail
+#endif  // HWY_ONCE

@@ -1,0 +1,95 @@
+// CPU HBAO: Image-Space Horizon-Based Ambient Occlusion (Bavoil, Sainz, Dimitrov 2008) on a
+// G-buffer, with half resolution, joint bilateral upsampling (Kopf et al. 2007) and a separable
+// cross-bilateral blur. This header is the manual; Highway stays private to hbao_cpu/.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ao/core/ao_definition.h"
+#include "ao/core/gbuffer.h"
+#include "ao/core/image.h"
+
+namespace ao {
+
+enum class HbaoResolution { kFull, kHalf };
+enum class HbaoNormals { kGBuffer, kReconstruct };  // only used by HbaoTangent::kNormal
+enum class HbaoTangent { kGradient, kNormal };
+enum class HbaoOffscreen { kClamp, kUnoccluded };
+enum class HbaoImplementation { kSimd, kScalarTwin };
+
+// Every HBAO parameter (DESIGN.md §1). Angles in radians, lengths in world units unless named Px.
+struct HbaoSettings {
+  int directions = 6;      // Nd, [1, 256]; the seed talk's 6; directions are 2*pi/Nd apart
+  int steps = 6;           // Ns per direction, [1, 1024]; the seed talk's 6
+  double radiusWorld = 1.0;  // R, (0, inf], world units; samples with |S-P| > R are ignored
+  double maxRadiusPx = 64.0;  // [1, 4096], AO-resolution pixels; caps the projected R (cache
+                              // footprint, apron size); also capped at the AO image's diagonal
+  double angleBiasRad = 0.0;  // beta, [0, pi/2), rad; h0 = t + beta hides low-tessellation creases
+  Falloff falloff{Falloff::Kind::kQuadratic, 1.0};  // W(s); default quadratic (NVIDIA's shader);
+                                                    // ignored (W = 1) when R is infinite
+  HbaoResolution resolution = HbaoResolution::kHalf;  // kHalf: AO on ceil(W/2) x ceil(H/2), the
+                                                      // top-left depth sample of each 2x2 block
+  int blurRadius = 7;          // [0, 64] pixels at full resolution; 7 gives the seed's 15x15; 0 = off
+  double blurSharpness = 16.0;  // [0, 1e4], dimensionless; depth weight exp(-(k*dz/z)^2), k = this
+  HbaoNormals normals = HbaoNormals::kGBuffer;  // normals for kNormal tangents: G-buffer N, or face
+                                                // normals from the depth (cross of dP/du, dP/dv)
+  HbaoTangent tangent = HbaoTangent::kGradient;  // T from the depth gradient (the original) or from n
+  int patternSize = 4;    // N of the NxN tiled rotation/jitter pattern, [0, 64]; 0 = none (tests)
+  std::uint64_t patternSeed = 1;  // seed of the pattern hash; any value
+  HbaoOffscreen offscreen = HbaoOffscreen::kClamp;  // clamp to the edge (relies on the bias) or
+                                                    // count off-screen samples as unoccluded
+  HbaoImplementation implementation = HbaoImplementation::kSimd;  // kScalarTwin: plain C++ twin
+
+  // Throws ao::Error naming the field when a value is outside its range.
+  void Validate() const;
+};
+
+struct HbaoTimings {
+  double prepareMs = 0;   // depth downsampling, positions, tangent frames, pattern tables
+  double aoMs = 0;        // the horizon search at AO resolution
+  double upsampleMs = 0;  // joint bilateral upsampling (half resolution only)
+  double blurMs = 0;      // cross-bilateral blur, X then Y
+  double totalMs = 0;
+};
+
+struct HbaoResult {
+  Plane accessibility;  // full resolution, A in [0,1], 1 = open; sky pixels are 1; always finite
+  Plane rawAccessibility;  // at AO resolution, before upsampling and blur
+  HbaoTimings timings;
+  std::string target;   // Highway target that ran ("AVX3", "AVX2", ...), or "scalar-twin"
+  std::int64_t samples = 0;  // horizon samples taken = AO pixels (non-sky) x directions x steps
+};
+
+// Runs the whole pipeline on `gbuffer` (depth and camera required; N used when settings ask for
+// G-buffer normals). Deterministic: the result is a pure function of the inputs and settings, for
+// any thread count (ao::ParallelFor with a fixed grain) and, for the AO and blur kernels, bit-
+// identical on every SIMD target and to the scalar twin. Throws ao::Error on invalid settings.
+// Thread-safe (no shared mutable state besides Highway's dispatch choice).
+HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings);
+
+// --- SIMD target selection (process-wide) ---------------------------------------------------
+// Names accepted by SelectSimdTarget: "auto", "scalar" (Highway's baseline scalar target),
+// "sse4", "avx2", "avx3".
+// The targets of that list this build compiled and this CPU supports, best first.
+std::vector<std::string> AvailableSimdTargets();
+// Restricts dispatch to `name` (or the best available for "auto"). Throws ao::Error when the
+// name is unknown or the target is not available. Not thread-safe: call from main() or tests.
+void SelectSimdTarget(const std::string& name);
+// Highway's name of the target the kernels dispatch to now (e.g. "AVX3", "AVX2", "SSE4", "EMU128").
+std::string ActiveSimdTarget();
+
+// Parsers for the CLI/manifest names; throw ao::Error naming the text.
+HbaoResolution ParseHbaoResolution(const std::string& text);  // "full" | "half"
+HbaoNormals ParseHbaoNormals(const std::string& text);        // "gbuffer" | "reconstruct"
+HbaoTangent ParseHbaoTangent(const std::string& text);        // "gradient" | "normal"
+HbaoOffscreen ParseHbaoOffscreen(const std::string& text);    // "clamp" | "unoccluded"
+int ParseHbaoPattern(const std::string& text);                // "none" -> 0, "NxN" -> N
+const char* Name(HbaoResolution v);
+const char* Name(HbaoNormals v);
+const char* Name(HbaoTangent v);
+const char* Name(HbaoOffscreen v);
+
+}  // namespace ao
