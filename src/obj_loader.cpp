@@ -161,7 +161,7 @@ Scene LoadObj(const std::string& path) {
         try {
           tex = LoadAlphaTexture(texPath.string());
         } catch (const Error& e) {
-          throw Error(fmt::format("{}: material '{}': map_d: {}", mtl.MtlOf(i), om.name, e.what()));
+          throw Error(fmt::format("{}: {}: material '{}': map_d: {}", path, mtl.MtlOf(i), om.name, e.what()));
         }
         tex.wrapRepeat = true;  // MTL's default (-clamp off)
         it = textureOf.emplace(texPath.string(), int(scene.textures.size())).first;
