@@ -3,5 +3,8 @@ add_executable(aoval
   main.cpp
   cmd_gbuffer.cpp
   cmd_scenes.cpp
+  cmd_compare.cpp
+  cmd_report.cpp
+  cmd_check.cpp
 )
 target_link_libraries(aoval PRIVATE ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)

@@ -18,5 +18,8 @@ using RunFn = std::function<int()>;
 
 void AddScenesCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddReportCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddCheckCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 
 }  // namespace ao::cli

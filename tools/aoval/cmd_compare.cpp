@@ -1,0 +1,98 @@
+// `aoval compare TEST.exr REF.exr`: every metric per region, error maps, metrics JSON (issue 5 item 1).
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "ao/core/exr_io.h"
+#include "ao/core/gbuffer.h"
+#include "ao/core/run_record.h"
+#include "ao/report/compare.h"
+#include "commands.h"
+
+namespace ao::cli {
+namespace {
+
+struct CompareOptions {
+  std::string testPath, referencePath, gbufferPath, outDir, scene, label;
+  double radius = std::numeric_limits<double>::infinity();
+  report::CompareSettings settings;
+};
+
+// The AO radius an image says it was made with (attribute aoval:radius), else +inf.
+double RadiusFromAttributes(const AoImage& img) {
+  for (const char* key : {"radius", "radiusWorld", "radius_world"}) {
+    const auto it = img.attributes.find(key);
+    if (it == img.attributes.end()) continue;
+    try {
+      const double r = std::stod(it->second);
+      if (r > 0) return r;
+    } catch (const std::exception&) {
+    }
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
+  auto opt = std::make_shared<CompareOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "compare", "Compare TEST.exr with REF.exr: MAE, RMSE, bias, max, p95/p99, PSNR, SSIM, noise-aware MSE per region");
+  sub->add_option("test", opt->testPath, "AO EXR under test (channel Y)")->required()->check(CLI::ExistingFile);
+  sub->add_option("reference", opt->referencePath, "Reference AO EXR (Y; stderr and spp when ray traced)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out-dir", opt->outDir, "Write metrics.json, previews, error PNGs and EXRs into DIR");
+  sub->add_option("--radius", opt->radius, "AO radius (world units) for the border band (default: the images' aoval:radius)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--scene", opt->scene, "Scene name recorded in the JSON (baselines are keyed by scene/label)");
+  sub->add_option("--label", opt->label, "Comparison label (default: TEST-vs-REF file stems)");
+  sub->add_option("--edge-jump", opt->settings.regions.edgeRelativeJump, "Relative depth jump of a depth edge (default 0.1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--edge-band", opt->settings.regions.edgeBandPx, "Half-width of the depth-edge band in px (default 4)")
+      ->check(CLI::Range(0, 256));
+  sub->add_option("--max-radius-px", opt->settings.regions.maxRadiusPx, "Clamp of the projected radius in px (default 64)")
+      ->check(CLI::Range(1.0, 1e6));
+  sub->add_option("--thin-px", opt->settings.regions.thinMaxPx, "Widest run counted as thin geometry, px (default 3)")
+      ->check(CLI::Range(1, 64));
+  sub->add_option("--signed-scale", opt->settings.signedScale, "Signed error map spans [-s, s] (default 0.25)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--abs-scale", opt->settings.absScale, "Absolute error map spans [0, s] (default 0.25)")
+      ->check(CLI::PositiveNumber);
+  sub->callback([opt, &global, &run] {
+    run = [opt, &global] {
+      const AoImage test = ReadAoExr(opt->testPath);
+      const AoImage ref = ReadAoExr(opt->referencePath);
+      std::unique_ptr<GBuffer> gbuffer;
+      if (!opt->gbufferPath.empty()) gbuffer = std::make_unique<GBuffer>(ReadGBuffer(opt->gbufferPath));
+      report::CompareSettings settings = opt->settings;
+      settings.regions.radiusWorld = std::isfinite(opt->radius) ? opt->radius : RadiusFromAttributes(ref);
+      if (!std::isfinite(settings.regions.radiusWorld)) settings.regions.radiusWorld = RadiusFromAttributes(test);
+      report::CompareLabels labels;
+      labels.scene = opt->scene;
+      labels.testPath = opt->testPath;
+      labels.referencePath = opt->referencePath;
+      labels.gbufferPath = opt->gbufferPath;
+      labels.testName = std::filesystem::path(opt->testPath).stem().string();
+      labels.referenceName = std::filesystem::path(opt->referencePath).stem().string();
+      labels.label = opt->label.empty() ? labels.testName + "-vs-" + labels.referenceName : opt->label;
+      report::Comparison c;
+      nlohmann::json j;
+      if (!opt->outDir.empty()) {
+        j = report::WriteComparison(opt->outDir, test, ref, gbuffer.get(), settings, labels, &c);
+      } else {
+        c = report::Compare(test, ref, gbuffer.get(), settings, labels);
+        j = report::ComparisonJson(c, settings, labels);
+      }
+      if (!global.jsonPath.empty()) WriteJson(global.jsonPath, j);
+      std::fputs(report::FormatSummary(c, labels).c_str(), stdout);
+      return 0;
+    };
+  });
+}
+
+}  // namespace ao::cli
