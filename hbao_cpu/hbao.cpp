@@ -76,7 +76,10 @@ double PatternUniform(std::uint64_t seed, int entry, int dim) {
 struct Prepared {
   int width = 0, height = 0;
   int scale = 1;  // full-res pixels per AO pixel
-  Padded px, py, pz, tux, tuy, tuz, tvx, tvy, tvz, step;
+  Padded depth, tux, tuy, tuz, tvx, tvy, tvz, step;
+  float kx = 0, cx = 0, ky = 0, cy = 0;  // position reconstruction (AoKernelArgs)
+  float sinEpsilon = 0;
+  bool perspective = true;
   Plane depthAo;  // AO-resolution depth (0 = sky), the upsampling guide of the half-res samples
   std::vector<float> dirCos, dirSin, jitter, falloffTable;
   std::ptrdiff_t tableRowLen = 0;
@@ -94,8 +97,7 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
   const double diag = std::sqrt(double(w) * w + double(h) * h) + 1.0;
   const double maxRadiusPx = std::min(s.maxRadiusPx, diag);
   const int apron = int(RoundUp(int(std::ceil(maxRadiusPx)) + 2, 16));
-  const float outside = 0.0f;  // sky marker for the unoccluded policy (z = 0 is never geometry)
-  for (Padded* q : {&p.px, &p.py, &p.pz}) *q = Padded(w, h, apron, outside);
+  p.depth = Padded(w, h, apron, 0.0f);  // 0 = sky: the unoccluded policy's off-screen value
   // Same apron for every plane so that one offset addresses all of them (only positions need it).
   for (Padded* q : {&p.tux, &p.tuy, &p.tuz, &p.tvx, &p.tvy, &p.tvz, &p.step}) *q = Padded(w, h, apron, 0.0f);
   p.depthAo = Plane(w, h, 0.0f);
@@ -118,9 +120,7 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
         const double depth = g.depth(i * p.scale, j * p.scale);
         const glm::dvec3 P = position(i, j);
         p.depthAo(i, j) = float(depth);
-        p.px.At(i, j) = float(P.x);
-        p.py.At(i, j) = float(P.y);
-        p.pz.At(i, j) = float(P.z);
+        p.depth.At(i, j) = float(depth);
         // a = dP/du at constant depth (the derivative of the pixel's ray point), per AO pixel.
         const double u = fullU(i), v = fullU(j);
         glm::dvec3 dirRay, au, av;
@@ -149,7 +149,17 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
           }
           return best;
         };
-        glm::dvec3 du = minDiff(1, 0, au), dv = minDiff(0, 1, av);
+        // A one-sided difference D is parallel to dP/du on a plane (both lie on the plane's
+        // intersection with the back-projected pixel row), but not equal to it; the derivative is
+        // a + r z' for the unknown depth slope z', so take z' that makes it parallel to D:
+        // (a + r z') x D = 0, solved in least squares. Exact on planes, perspective or not.
+        auto derivative = [&](const glm::dvec3& a, const glm::dvec3& D) {
+          const glm::dvec3 rxD = glm::cross(dirRay, D);
+          const double den = glm::dot(rxD, rxD);
+          if (!(den > 1e-300)) return D;
+          return a + dirRay * (-glm::dot(glm::cross(a, D), rxD) / den);
+        };
+        glm::dvec3 du = derivative(au, minDiff(1, 0, au)), dv = derivative(av, minDiff(0, 1, av));
         if (s.tangent == HbaoTangent::kNormal) {
           glm::dvec3 n;
           if (s.normals == HbaoNormals::kGBuffer) {
@@ -180,11 +190,21 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
       }
     }
   });
-  if (s.offscreen == HbaoOffscreen::kClamp) {
-    p.px.ReplicateEdges();
-    p.py.ReplicateEdges();
-    p.pz.ReplicateEdges();
-  }
+  if (s.offscreen == HbaoOffscreen::kClamp) p.depth.ReplicateEdges();
+  // S = ((kx i + cx) g, (ky j + cy) g, -depth) reproduces Camera::ViewPosition at the full-res
+  // pixel centre (s i + 0.5, s j + 0.5) of AO texel (i, j); g = depth (perspective) or 1.
+  p.perspective = perspective;
+  const double ex = perspective ? std::tan(0.5 * cam.yfovRad) * cam.Aspect() : 0.5 * cam.orthoHeight * cam.Aspect();
+  const double ey = perspective ? std::tan(0.5 * cam.yfovRad) : 0.5 * cam.orthoHeight;
+  p.kx = float(2.0 * p.scale / W * ex);
+  p.cx = float((1.0 / W - 1.0) * ex);
+  p.ky = float(-2.0 * p.scale / H * ey);
+  p.cy = float((1.0 - 1.0 / H) * ey);
+  // Largest depth over footprint (kSinEpsilonUlps): constant for perspective, maxDepth / F for ortho.
+  double maxDepth = 0.0;
+  for (float z : p.depthAo.data) maxDepth = std::max(maxDepth, double(z));
+  const double depthPerFootprint = perspective ? double(H) / (2.0 * ey * p.scale) : maxDepth * H / (2.0 * ey * p.scale);
+  p.sinEpsilon = float(std::clamp(kSinEpsilonUlps * 0x1.0p-24 * (depthPerFootprint + 1.0), 1e-6, 1e-2));
 
   // Pattern tables: entry (x % N, y % N) has rotation in [0, 2 pi / Nd) and jitter in (0, 1].
   const int n = s.patternSize > 0 ? s.patternSize : 1;
@@ -224,10 +244,14 @@ Plane RunAo(const Prepared& p, const HbaoSettings& s) {
   AoKernelArgs a;
   a.width = p.width;
   a.height = p.height;
-  a.stride = p.px.stride;
-  a.px = p.px.Origin();
-  a.py = p.py.Origin();
-  a.pz = p.pz.Origin();
+  a.stride = p.depth.stride;
+  a.depth = p.depth.Origin();
+  a.kx = p.kx;
+  a.cx = p.cx;
+  a.ky = p.ky;
+  a.cy = p.cy;
+  a.perspective = p.perspective;
+  a.sinEpsilon = p.sinEpsilon;
   a.tux = p.tux.Origin();
   a.tuy = p.tuy.Origin();
   a.tuz = p.tuz.Origin();
@@ -372,6 +396,23 @@ Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
 }
 
 }  // namespace
+
+Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings) {
+  settings.Validate();
+  AO_CHECK(ao.SameSize(gbuffer.depth));
+  if (settings.blurRadius == 0) return ao;
+  return Blur(ao, gbuffer, settings);
+}
+
+Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings) {
+  settings.Validate();
+  const int w = (gbuffer.Width() + 1) / 2, h = (gbuffer.Height() + 1) / 2;
+  AO_CHECK(lowAo.width == w && lowAo.height == h);
+  Plane lowDepth(w, h, 0.0f);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) lowDepth(i, j) = IsHit(gbuffer, 2 * i, 2 * j) ? gbuffer.depth(2 * i, 2 * j) : 0.0f;
+  return Upsample(lowAo, lowDepth, gbuffer, settings.blurSharpness);
+}
 
 void HbaoSettings::Validate() const {
   auto bad = [](const char* field, const std::string& why) {

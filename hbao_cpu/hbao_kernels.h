@@ -10,24 +10,28 @@ namespace ao::hbao_detail {
 // Falloff kinds as the kernels see them (W is 1 whenever R is infinite).
 enum FalloffCode : int { kFalloffNone = 0, kFalloffQuadratic = 1, kFalloffLinear = 2, kFalloffTable = 3 };
 
-// Floats added to sin(h0) so that float rounding of positions on an exact plane never registers
-// as occlusion (an open plane must give exactly A = 1). Measured worst case on the tests' planes
-// (1600x1200 grazing perspective, 1-pixel steps) is ~2e-5; 1e-4 leaves a 5x margin and bounds the
-// bias it adds to O by 1e-4 (far below any angle bias in use: 1 deg is 1.7e-2).
-constexpr float kSinEpsilon = 1e-4f;
+// Float rounding of the depth (half an ulp, u = 2^-24, on each of two depths) perturbs sin h of
+// a sample one footprint F away by up to 2u D / F (D the depth). Every h0 is raised by
+// epsilon = 8u (D/F + 1) (a 4x margin; D/F is the largest depth over footprint in the image, a
+// constant ~ H_px / (2 tan(fov/2)) for perspective), so an exact plane never registers as
+// occlusion and an open plane gives exactly A = 1. The bias this adds to O is <= epsilon
+// (5e-4 at 1200 rows, 60 deg fov; 1 deg of angle bias is 1.7e-2). Clamped to [1e-6, 1e-2].
+constexpr double kSinEpsilonUlps = 8.0;
 // |H|^2 floor before the division, so a sample on the centre texel never divides 0 by 0.
 constexpr float kMinLength2 = 1e-30f;
 
 // All planes share `stride` (floats per row, a multiple of 16) and point at pixel (0,0); each has
-// an apron of at least `apron` pixels on every side (positions: replicated edges for the clamp
-// policy, the sky marker z = 0 for the unoccluded policy) and rows are readable up to
-// x = RoundUp(width, 16) - 1 + apron.
+// an apron of at least `apron` pixels on every side (depth: replicated edges for the clamp
+// policy, the sky marker 0 for the unoccluded policy) and rows are readable up to
+// x = RoundUp(width, 16) - 1 + apron. View-space positions are reconstructed from depth and the
+// projection: S = ((kx i + cx) g, (ky j + cy) g, -depth) at AO texel (i, j), with g = depth for a
+// perspective camera and g = 1 for an orthographic one.
 struct AoKernelArgs {
   int width = 0, height = 0;      // AO resolution
   std::ptrdiff_t stride = 0;
-  const float* px = nullptr;      // view-space position S (z < 0 on geometry, 0 = sky/off-screen)
-  const float* py = nullptr;
-  const float* pz = nullptr;
+  const float* depth = nullptr;   // linear depth, > 0 on geometry, 0 = sky / off-screen
+  float kx = 0, cx = 0, ky = 0, cy = 0;
+  bool perspective = true;
   const float* tux = nullptr;     // dP/du per AO pixel (tangent frame), view units
   const float* tuy = nullptr;
   const float* tuz = nullptr;
@@ -43,6 +47,7 @@ struct AoKernelArgs {
   const float* jitter = nullptr;  // [(y % N) * tableRowLen + x], in (0, 1]
   float radius2 = 0, invRadius2 = 0, invRadius = 0;  // R^2, 1/R^2, 1/R (0 for R = inf)
   float cosBias = 1, sinBias = 0;
+  float sinEpsilon = 0;            // added to sin h0 (see kSinEpsilonUlps)
   int falloff = kFalloffNone;
   const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize
   int falloffTableSize = 0;

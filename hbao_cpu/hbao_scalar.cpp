@@ -55,6 +55,10 @@ float Falloff(const AoKernelArgs& a, float h2) {
 // A = 1 - (1/2pi) Int_theta [sin h(theta) - sin t(theta)] W dtheta  (eq. 3 with the per-sample
 // attenuation of section 3.3), evaluated per direction by the incremental sum
 // WAO += W(r_k) (sin h_k - sin h_{k-1}) starting from h_0 = t + bias.
+// Texel snapping puts sample k in the slice of its own azimuth theta_k, not theta; its elevation
+// is compared with that slice's tangent, i.e. transported as sin h_k - sin t(theta_k) + sin t(theta).
+// This is exact for planes (an open plane gives exactly A = 1 at bias 0), where the original
+// relies on the angle bias to hide the snapping error.
 void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
   const std::ptrdiff_t stride = a.stride;
   const int nd = a.directions;
@@ -68,23 +72,27 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
         a.out[c] = 1.0f;
         continue;
       }
-      const float cx = a.px[c], cy = a.py[c], cz = a.pz[c];
+      const float depth = a.depth[c];
+      const float rx = a.perspective ? a.kx * float(x) + a.cx : 0.0f;  // ray slope x/depth of P
+      const float ry = a.perspective ? a.ky * float(y) + a.cy : 0.0f;
+      const float tux = a.tux[c], tuy = a.tuy[c], tuz = a.tuz[c];
+      const float tvx = a.tvx[c], tvy = a.tvy[c], tvz = a.tvz[c];
       const float jit = a.jitter[std::ptrdiff_t(patternRow) * a.tableRowLen + x];
       float occlusion = 0.0f;
       for (int d = 0; d < nd; ++d) {
         const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + d) * a.tableRowLen + x;
         const float dc = a.dirCos[t], ds = a.dirSin[t];
-        // Tangent T = dP/du du + dP/dv dv (the tangent-angle of eq. 3; Schueler 2005 for the
+        // Tangent T = dP/du du + dP/dv dv (the tangent angle of eq. 3; Schueler 2005 for the
         // depth-gradient variant); sin t = T.z / |T| in view space (z towards the eye).
-        const float tx = a.tux[c] * dc + a.tvx[c] * ds;
-        const float ty = a.tuy[c] * dc + a.tvy[c] * ds;
-        const float tz = a.tuz[c] * dc + a.tvz[c] * ds;
+        const float tx = tux * dc + tvx * ds;
+        const float ty = tuy * dc + tvy * ds;
+        const float tz = tuz * dc + tvz * ds;
         const float t2 = std::max(tx * tx + ty * ty + tz * tz, kMinLength2);
         const float sinT = tz / std::sqrt(t2);
         const float cosT = std::sqrt(std::max(1.0f - sinT * sinT, 0.0f));
         // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
         float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
-        sinH = std::min(sinH + kSinEpsilon, 1.0f);
+        sinH = std::min(sinH + a.sinEpsilon, 1.0f);
         float wao = 0.0f;
         for (int k = 0; k < a.steps; ++k) {
           const float r = (float(k) + jit) * step;  // jittered first step, then Ns equal steps
@@ -92,16 +100,27 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
           const int ox = static_cast<int>(std::floor(0.5f + r * dc));
           const int oy = static_cast<int>(std::floor(0.5f + r * ds));
           const std::ptrdiff_t s = c + std::ptrdiff_t(oy) * stride + ox;
-          const float hx = a.px[s] - cx;
-          const float hy = a.py[s] - cy;
-          const float hz = a.pz[s] - cz;
+          const float sd = a.depth[s];
+          const float sg = a.perspective ? sd : 1.0f;
+          // H = S - P rearranged so no large terms cancel: kx (i+o) sg + cx sg - (kx i + cx) g
+          // = kx o sg + (kx i + cx)(sg - g) (perspective; the second term vanishes for ortho).
+          const float dz = sd - depth;
+          const float hx = (a.kx * float(ox)) * sg + rx * dz;
+          const float hy = (a.ky * float(oy)) * sg + ry * dz;
+          const float hz = -dz;
           const float h2 = hx * hx + hy * hy + hz * hz;
           const float sinh = hz / std::sqrt(std::max(h2, kMinLength2));  // sin h = H.z / |H|
-          const bool valid = a.pz[s] < 0.0f && h2 > 0.0f && h2 <= a.radius2 && sinh > sinH;
+          const float fox = float(ox), foy = float(oy);
+          const float kx = tux * fox + tvx * foy;
+          const float ky = tuy * fox + tvy * foy;
+          const float kz = tuz * fox + tvz * foy;
+          const float k2 = std::max(kx * kx + ky * ky + kz * kz, kMinLength2);
+          const float elevation = (sinh - kz / std::sqrt(k2)) + sinT;  // transported to theta
+          const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && elevation > sinH;
           if (valid) {
             const float w = Falloff(a, h2);
-            wao = wao + w * (sinh - sinH);
-            sinH = sinh;
+            wao = wao + w * (elevation - sinH);
+            sinH = elevation;
           }
         }
         occlusion = occlusion + wao;

@@ -63,12 +63,14 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
   const int nd = a.directions;
   const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
   const V cosB = hn::Set(d, a.cosBias), sinB = hn::Set(d, a.sinBias);
-  const V eps = hn::Set(d, kSinEpsilon), minLen2 = hn::Set(d, kMinLength2);
+  const V eps = hn::Set(d, a.sinEpsilon), minLen2 = hn::Set(d, kMinLength2);
   const V radius2 = hn::Set(d, a.radius2);
   const auto strideV = hn::Set(di, std::int32_t(stride));
+  const V kx = hn::Set(d, a.kx), kcx = hn::Set(d, a.cx), ky = hn::Set(d, a.ky), kcy = hn::Set(d, a.cy);
   for (int y = y0; y < y1; ++y) {
     const int patternRow = y % a.patternSize;
     const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
+    const auto yi = hn::Set(di, y);
     for (int x = 0; x < a.width; x += lanes) {
       const std::ptrdiff_t c = row + x;
       const V step = hn::LoadU(d, a.stepPx + c);
@@ -77,13 +79,14 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
         hn::StoreU(one, d, a.out + c);
         continue;
       }
-      const V cx = hn::LoadU(d, a.px + c), cy = hn::LoadU(d, a.py + c), cz = hn::LoadU(d, a.pz + c);
+      const auto xi = hn::Add(hn::Iota(di, 0), hn::Set(di, x));
+      const V depth = hn::LoadU(d, a.depth + c);
+      const V rx = a.perspective ? hn::Add(hn::Mul(kx, hn::ConvertTo(d, xi)), kcx) : zero;
+      const V ry = a.perspective ? hn::Add(hn::Mul(ky, hn::ConvertTo(d, yi)), kcy) : zero;
       const V tux = hn::LoadU(d, a.tux + c), tuy = hn::LoadU(d, a.tuy + c), tuz = hn::LoadU(d, a.tuz + c);
       const V tvx = hn::LoadU(d, a.tvx + c), tvy = hn::LoadU(d, a.tvy + c), tvz = hn::LoadU(d, a.tvz + c);
       const V jit = hn::LoadU(d, a.jitter + std::ptrdiff_t(patternRow) * a.tableRowLen + x);
-      const float* bx = a.px + c;
-      const float* by = a.py + c;
-      const float* bz = a.pz + c;
+      const float* base = a.depth + c;
       V occlusion = zero;
       for (int dir = 0; dir < nd; ++dir) {
         const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + dir) * a.tableRowLen + x;
@@ -102,17 +105,25 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
           const auto ox = hn::ConvertTo(di, hn::Floor(hn::Add(half, hn::Mul(r, dc))));
           const auto oy = hn::ConvertTo(di, hn::Floor(hn::Add(half, hn::Mul(r, ds))));
           const auto idx = hn::Add(hn::Add(hn::Mul(oy, strideV), ox), hn::Iota(di, 0));
-          const V sx = hn::GatherIndex(d, bx, idx);
-          const V sy = hn::GatherIndex(d, by, idx);
-          const V sz = hn::GatherIndex(d, bz, idx);
-          const V hx = hn::Sub(sx, cx), hy = hn::Sub(sy, cy), hz = hn::Sub(sz, cz);
+          const V sd = hn::GatherIndex(d, base, idx);
+          const V sg = a.perspective ? sd : one;
+          const V fox = hn::ConvertTo(d, ox), foy = hn::ConvertTo(d, oy);
+          const V dz = hn::Sub(sd, depth);
+          const V hx = hn::Add(hn::Mul(hn::Mul(kx, fox), sg), hn::Mul(rx, dz));
+          const V hy = hn::Add(hn::Mul(hn::Mul(ky, foy), sg), hn::Mul(ry, dz));
+          const V hz = hn::Neg(dz);
           const V h2 = hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz));
           const V sinh = hn::Div(hz, hn::Sqrt(hn::Max(h2, minLen2)));
-          const auto valid = hn::And(hn::And(hn::Lt(sz, zero), hn::Gt(h2, zero)),
-                                     hn::And(hn::Le(h2, radius2), hn::Gt(sinh, sinH)));
+          const V qx = hn::Add(hn::Mul(tux, fox), hn::Mul(tvx, foy));
+          const V qy = hn::Add(hn::Mul(tuy, fox), hn::Mul(tvy, foy));
+          const V qz = hn::Add(hn::Mul(tuz, fox), hn::Mul(tvz, foy));
+          const V q2 = hn::Max(hn::Add(hn::Add(hn::Mul(qx, qx), hn::Mul(qy, qy)), hn::Mul(qz, qz)), minLen2);
+          const V elevation = hn::Add(hn::Sub(sinh, hn::Div(qz, hn::Sqrt(q2))), sinT);
+          const auto valid = hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)),
+                                     hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
           const V w = Falloff(d, a, h2);
-          wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(sinh, sinH))), wao);
-          sinH = hn::IfThenElse(valid, sinh, sinH);
+          wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(elevation, sinH))), wao);
+          sinH = hn::IfThenElse(valid, elevation, sinH);
         }
         occlusion = hn::Add(occlusion, wao);
       }

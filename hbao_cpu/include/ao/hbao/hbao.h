@@ -70,6 +70,15 @@ struct HbaoResult {
 // Thread-safe (no shared mutable state besides Highway's dispatch choice).
 HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings);
 
+// The pipeline's two filters, exposed for tests and tools. Both use settings.blurSharpness and
+// settings.implementation; sky pixels (depth <= 0 or id < 0) come out as 1.
+// Separable cross-bilateral blur of a full-resolution AO image (settings.blurRadius; 0 = copy).
+// A constant image stays exactly constant. `ao` must match the G-buffer's size.
+Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings);
+// Joint bilateral upsampling of a half-resolution AO image (ceil(W/2) x ceil(H/2), sample (i, j)
+// at full-resolution pixel (2i, 2j)) guided by the full-resolution depth. Constant stays constant.
+Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings);
+
 // --- SIMD target selection (process-wide) ---------------------------------------------------
 // Names accepted by SelectSimdTarget: "auto", "scalar" (Highway's baseline scalar target),
 // "sse4", "avx2", "avx3".

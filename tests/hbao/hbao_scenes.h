@@ -1,0 +1,124 @@
+// Analytic G-buffers for the HBAO tests: primary rays intersected with planes, a crease and a
+// compact-support heightfield in double precision, so tests need neither Embree nor EXR files.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "ao/core/camera.h"
+#include "ao/core/gbuffer.h"
+
+namespace ao::test {
+
+struct AnalyticHit {
+  double t;              // ray parameter (world units)
+  glm::dvec3 normal;     // world-space unit normal (any orientation; flipped to face the camera)
+  int id;
+};
+using Intersector = std::function<std::optional<AnalyticHit>(const Ray&)>;
+
+// Fills every plane of a G-buffer from primary rays through the pixel centres.
+inline GBuffer MakeGBuffer(const Camera& cam, const Intersector& intersect) {
+  GBuffer g;
+  g.Allocate(cam, false);
+  const glm::dmat4 w2c = cam.WorldToCamera();
+  const glm::dvec3 viewAxis = glm::dvec3(cam.cameraToWorld * glm::dvec4(0, 0, -1, 0));
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const Ray ray = cam.PrimaryRay(x + 0.5, y + 0.5);
+      const std::optional<AnalyticHit> hit = intersect(ray);
+      if (!hit || !(hit->t > 0.0)) continue;
+      const glm::dvec3 pw = ray.origin + hit->t * ray.direction;
+      const double depth = glm::dot(pw - cam.Eye(), viewAxis);
+      if (!(depth > 0.0)) continue;
+      const glm::dvec3 pv = cam.ViewPosition(x + 0.5, y + 0.5, depth);
+      glm::dvec3 n = glm::normalize(glm::dvec3(w2c * glm::dvec4(hit->normal, 0.0)));
+      const glm::dvec3 toEye = cam.projection == Projection::kPerspective ? -pv : glm::dvec3(0, 0, 1);
+      if (glm::dot(n, toEye) < 0.0) n = -n;
+      g.depth(x, y) = float(depth);
+      g.px(x, y) = float(pv.x);
+      g.py(x, y) = float(pv.y);
+      g.pz(x, y) = float(pv.z);
+      g.nx(x, y) = float(n.x);
+      g.ny(x, y) = float(n.y);
+      g.nz(x, y) = float(n.z);
+      g.id(x, y) = hit->id;
+    }
+  }
+  return g;
+}
+
+// Infinite plane n.x = offset.
+inline std::optional<AnalyticHit> HitPlane(const Ray& r, glm::dvec3 n, double offset, int id) {
+  const double denom = glm::dot(n, r.direction);
+  if (std::abs(denom) < 1e-300) return std::nullopt;
+  const double t = (offset - glm::dot(n, r.origin)) / denom;
+  if (!(t > 0.0)) return std::nullopt;
+  return AnalyticHit{t, n, id};
+}
+
+// A V-shaped valley along the world z axis with interior opening angle phi (rad), edge on the
+// z axis, opening towards +y: face A is x <= 0, face B is x >= 0, each rising at (pi - phi)/2.
+inline Intersector Crease(double phi) {
+  const double rise = 0.5 * (3.14159265358979323846 - phi);
+  const glm::dvec3 nA(std::sin(rise), std::cos(rise), 0.0);   // face A: y = -x tan(rise), x <= 0
+  const glm::dvec3 nB(-std::sin(rise), std::cos(rise), 0.0);  // face B: y = x tan(rise), x >= 0
+  return [nA, nB](const Ray& r) -> std::optional<AnalyticHit> {
+    std::optional<AnalyticHit> best;
+    for (int f = 0; f < 2; ++f) {
+      const glm::dvec3 n = f == 0 ? nA : nB;
+      std::optional<AnalyticHit> h = HitPlane(r, n, 0.0, f);
+      if (!h) continue;
+      const glm::dvec3 p = r.origin + h->t * r.direction;
+      if ((f == 0 && p.x > 0.0) || (f == 1 && p.x < 0.0)) continue;
+      if (!best || h->t < best->t) best = h;
+    }
+    return best;
+  };
+}
+
+// Heightfield z = f(x, y) = sum of compact bumps a (1 - r^2/rho^2)^2 (C1, zero outside rho) on the
+// plane z = 0. Non-dyadic parameters (DESIGN.md §5).
+struct Bump {
+  double cx, cy, rho, a;
+};
+inline std::vector<Bump> HeightfieldBumps() {
+  return {{-0.37, 0.21, 0.83, 0.61}, {0.52, -0.43, 0.67, 0.47}, {0.11, 0.93, 0.59, 0.33}, {-0.29, -1.07, 0.71, 0.52}};
+}
+inline double HeightAt(const std::vector<Bump>& bumps, double x, double y) {
+  double z = 0.0;
+  for (const Bump& b : bumps) {
+    const double q = 1.0 - ((x - b.cx) * (x - b.cx) + (y - b.cy) * (y - b.cy)) / (b.rho * b.rho);
+    if (q > 0.0) z += b.a * q * q;
+  }
+  return z;
+}
+inline glm::dvec2 HeightGradient(const std::vector<Bump>& bumps, double x, double y) {
+  glm::dvec2 g(0.0);
+  for (const Bump& b : bumps) {
+    const double q = 1.0 - ((x - b.cx) * (x - b.cx) + (y - b.cy) * (y - b.cy)) / (b.rho * b.rho);
+    if (q > 0.0) {
+      const double k = b.a * 2.0 * q * (-2.0 / (b.rho * b.rho));
+      g += k * glm::dvec2(x - b.cx, y - b.cy);
+    }
+  }
+  return g;
+}
+
+// Orthographic camera looking straight down (-z world) at the heightfield: the ray of pixel
+// (x, y) hits z = f exactly at its (x, y), so the G-buffer is exact to float rounding.
+inline GBuffer HeightfieldGBuffer(const Camera& cam, const std::vector<Bump>& bumps) {
+  return MakeGBuffer(cam, [&bumps, &cam](const Ray& r) -> std::optional<AnalyticHit> {
+    const double z = HeightAt(bumps, r.origin.x, r.origin.y);
+    const glm::dvec2 g = HeightGradient(bumps, r.origin.x, r.origin.y);
+    const double t = (r.origin.z - z);  // direction is (0, 0, -1)
+    (void)cam;
+    return AnalyticHit{t, glm::normalize(glm::dvec3(-g.x, -g.y, 1.0)), 0};
+  });
+}
+
+}  // namespace ao::test
