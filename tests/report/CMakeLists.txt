@@ -1,1 +1,7 @@
 set_property(DIRECTORY PROPERTY LABELS report)
+ao_add_gtest(report_unit_test KIND unit
+  SOURCES metrics_test.cpp regions_test.cpp check_test.cpp report_test.cpp
+  LIBS ao_report)
+# The CLI tests run the aoval executable.
+add_dependencies(report_unit_test aoval)
+ao_add_gtest(report_statistical_test KIND statistical SOURCES noise_aware_test.cpp LIBS ao_report)
