@@ -44,6 +44,9 @@ constexpr std::array<const char*, 4> kAcceptedRequiredExtensions = {
 constexpr std::size_t kMaxNodeVisits = std::size_t(1) << 24;
 // Deeper hierarchies than this are refused rather than risking the stack in the recursive walk.
 constexpr int kMaxNodeDepth = 1024;
+// An accessor without a buffer view is all zeros and costs no file bytes, so its count is the only
+// bound on what we allocate; 2^24 elements is far beyond any real zero-initialised attribute.
+constexpr std::size_t kMaxZeroAccessorCount = std::size_t(1) << 24;
 
 void Warn(const std::string& message) { std::fprintf(stderr, "aoval: warning: %s\n", message.c_str()); }
 
@@ -330,7 +333,12 @@ class Loader {
     v.components = ComponentCount(expectedType);
     v.normalized = acc.normalized;
     const std::size_t elemSize = std::size_t(compSize) * std::size_t(v.components);
-    if (acc.bufferView < 0) return v;  // zeros
+    if (acc.bufferView < 0) {  // zeros
+      if (v.count > kMaxZeroAccessorCount)
+        Fail(fmt::format("{}: {} elements without a bufferView exceed the limit of {}", aw, v.count,
+                         kMaxZeroAccessorCount));
+      return v;
+    }
     if (acc.bufferView >= int(model_.bufferViews.size()))
       Fail(fmt::format("{}: bufferView {} does not exist", aw, acc.bufferView));
     const tinygltf::BufferView& bv = model_.bufferViews[std::size_t(acc.bufferView)];

@@ -507,7 +507,26 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
     b.Doc()["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 2;
     ExpectRefused(b.WriteGltf(dir + "/mask_set.gltf"), "masks with TEXCOORD_2, which the primitive lacks");
   }
+  {
+    GltfBuilder b = base();
+    b.Doc()["accessors"][0].erase("bufferView");  // all zeros, per the spec
+    b.Doc()["accessors"][0]["count"] = std::size_t(1) << 30;
+    ExpectRefused(b.WriteGltf(dir + "/zeros.gltf"), "elements without a bufferView exceed the limit");
+  }
   ExpectRefused(dir + "/does_not_exist.gltf", "cannot open");
+}
+
+TEST(LoaderGltf, AccessorWithoutBufferViewIsZeros) {
+  const std::string dir = test::ScratchDir("loader_gltf_zeros");
+  GltfBuilder b;
+  b.Mesh({{{"attributes", {{"POSITION", b.Vec3(kQuad)}}}, {"mode", 6}}});
+  b.Doc()["accessors"][0].erase("bufferView");
+  b.SceneRoots({b.Node({{"mesh", 0}})});
+  const Scene s = LoadGltf(b.WriteGltf(dir + "/zeros.gltf"));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  ASSERT_EQ(s.meshes[0].positions.size(), 4u);
+  for (const glm::vec3& p : s.meshes[0].positions) EXPECT_EQ(p, glm::vec3(0.0f));
+  EXPECT_EQ(s.TriangleCount(), 2u);  // zero-area triangles are kept
 }
 
 TEST(LoaderGltf, LinesAreSkippedBesideTriangles) {
