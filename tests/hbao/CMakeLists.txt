@@ -1,2 +1,5 @@
 set_property(DIRECTORY PROPERTY LABELS hbao)
 ao_add_gtest(hbao_test KIND unit SOURCES hbao_test.cpp LIBS ao_hbao)
+ao_add_gtest(hbao_simd_test KIND simd SOURCES hbao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
+ao_add_gtest(hbao_determinism_test KIND determinism SOURCES hbao_determinism_test.cpp LIBS ao_hbao)
+ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp LIBS ao_hbao)
