@@ -257,6 +257,13 @@ std::int64_t RayScene::PrimitiveOffset(int instance) const {
 glm::dvec3 RayScene::FrameOrigin() const { return impl_->frameOrigin; }
 double RayScene::FrameScale() const { return impl_->frameScale; }
 
+namespace {
+double MaxAbs(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  const glm::dvec3 m = glm::max(glm::abs(a), glm::max(glm::abs(b), glm::abs(c)));
+  return std::max({m.x, m.y, m.z});
+}
+}  // namespace
+
 RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, float u, float v) {
   const InstanceRecord& rec = impl.instances[std::size_t(instance)];
   const Mesh& mesh = impl.scene->meshes[std::size_t(rec.mesh)];
@@ -271,6 +278,7 @@ RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, f
     const glm::dvec3 a(rec.localVertices[tri.x]), b(rec.localVertices[tri.y]), c(rec.localVertices[tri.z]);
     h.positionLocal = bw * a + bu * b + bv * c;
     h.normal = unit(glm::cross(b - a, c - a));
+    h.magnitudeLocal = MaxAbs(a, b, c);
     return h;
   }
   const glm::dvec3 a(mesh.positions[tri.x]), b(mesh.positions[tri.y]), c(mesh.positions[tri.z]);
@@ -279,6 +287,9 @@ RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, f
   h.normalObject = unit(glm::cross(b - a, c - a));
   h.positionLocal = glm::dvec3(rec.objectToLocal * glm::dvec4(h.positionObject, 1.0));
   h.normal = unit(rec.normalToLocal * h.normalObject);
+  h.magnitudeObject = MaxAbs(a, b, c);
+  const auto toLocal = [&](const glm::dvec3& p) { return glm::dvec3(rec.objectToLocal * glm::dvec4(p, 1.0)); };
+  h.magnitudeLocal = MaxAbs(toLocal(a), toLocal(b), toLocal(c));
   return h;
 }
 
@@ -300,11 +311,12 @@ glm::dvec3 ShadingNormal(const RayScene::Impl& impl, int instance, unsigned prim
 
 glm::vec3 AoRayOrigin(const RayScene::Impl& impl, int instance, const RebuiltHit& hit, double facingSign) {
   const glm::vec3 n(facingSign * hit.normal);
-  if (!hit.instanced) return OffsetRayOrigin(glm::vec3(hit.positionLocal), n);
+  if (!hit.instanced) return OffsetRayOrigin(glm::vec3(hit.positionLocal), n, float(hit.magnitudeLocal));
   const InstanceRecord& rec = impl.instances[std::size_t(instance)];
-  const glm::vec3 po = OffsetRayOrigin(glm::vec3(hit.positionObject), glm::vec3(facingSign * hit.normalObject));
+  const glm::vec3 po = OffsetRayOrigin(glm::vec3(hit.positionObject), glm::vec3(facingSign * hit.normalObject),
+                                       float(hit.magnitudeObject));
   const glm::dvec3 pl(rec.objectToLocal * glm::dvec4(glm::dvec3(po), 1.0));
-  return OffsetRayOrigin(glm::vec3(pl), n);
+  return OffsetRayOrigin(glm::vec3(pl), n, float(hit.magnitudeLocal));
 }
 
 }  // namespace ao

@@ -87,6 +87,8 @@ struct RebuiltHit {
   bool instanced = false;
   glm::dvec3 positionObject;  // instanced only
   glm::dvec3 normalObject;    // instanced only, unit
+  double magnitudeLocal = 0.0;   // largest |coordinate| of the triangle's vertices, local frame
+  double magnitudeObject = 0.0;  // the same in object space (instanced only)
 };
 
 RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, float u, float v);
@@ -98,19 +100,24 @@ glm::dvec3 ShadingNormal(const RayScene::Impl& impl, int instance, unsigned prim
 // Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems
 // (2019), ch. 6, listing 6-1: move p along n by int_scale*n units in the last place of each
 // coordinate (so the offset scales with the coordinate's magnitude), and by float_scale*n for
-// coordinates within origin of zero, where ULPs shrink towards denormals. Constants are theirs:
-// origin 1/32, float_scale 1/65536, int_scale 256. `n` must be unit and point to the side the
+// coordinates within `origin` of zero, where ULPs shrink towards denormals. Their constants are
+// origin 1/32, float_scale 1/65536, int_scale 256, absolute for a scene of unit size. Deviation
+// (stated): we multiply origin and float_scale by `magnitude`, the largest absolute coordinate of
+// the hit triangle's vertices -- the size of the numbers Embree's intersection subtracts, which sets
+// its rounding error -- so the near-zero branch scales with the geometry and the offset is the same
+// (relative to the scene) at any scale (DESIGN.md §6). `n` must be unit and point to the side the
 // rays leave to.
-inline glm::vec3 OffsetRayOrigin(const glm::vec3& p, const glm::vec3& n) {
+inline glm::vec3 OffsetRayOrigin(const glm::vec3& p, const glm::vec3& n, float magnitude) {
   constexpr float kOrigin = 1.0f / 32.0f;
   constexpr float kFloatScale = 1.0f / 65536.0f;
   constexpr float kIntScale = 256.0f;
+  const float m = magnitude > 0.0f ? magnitude : 1.0f;
   glm::vec3 out;
   for (int i = 0; i < 3; ++i) {
     const auto ofs = std::int32_t(kIntScale * n[i]);
     const auto bits = std::bit_cast<std::int32_t>(p[i]);
     const float pi = std::bit_cast<float>(bits + (p[i] < 0.0f ? -ofs : ofs));
-    out[i] = std::fabs(p[i]) < kOrigin ? p[i] + kFloatScale * n[i] : pi;
+    out[i] = std::fabs(p[i]) < kOrigin * m ? p[i] + kFloatScale * m * n[i] : pi;
   }
   return out;
 }

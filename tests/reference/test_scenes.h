@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -31,6 +32,36 @@ inline void AddQuad(Mesh& mesh, glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 p2, glm
       mesh.triangles.emplace_back(a, c, d);
     }
   }
+}
+
+// The plane through `origin` spanned by unit axes u, v (front side u x v), cut at the coordinates
+// `breaks` (ascending, same list for u and v): a graded grid with small cells where breaks are dense.
+inline Mesh GradedPlane(glm::dvec3 origin, glm::dvec3 u, glm::dvec3 v, const std::vector<double>& breaks) {
+  Mesh m;
+  m.name = "graded-plane";
+  const auto n = unsigned(breaks.size());
+  for (double bv : breaks)
+    for (double bu : breaks) m.positions.emplace_back(origin + bu * u + bv * v);
+  for (unsigned j = 0; j + 1 < n; ++j) {
+    for (unsigned i = 0; i + 1 < n; ++i) {
+      const unsigned a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
+      m.triangles.emplace_back(a, b, c);
+      m.triangles.emplace_back(a, c, d);
+    }
+  }
+  return m;
+}
+
+// Symmetric breaks 0, +-first, +-2 first, +-4 first, ... up to +-limit (doubling cell sizes).
+inline std::vector<double> DoublingBreaks(double first, double limit) {
+  std::vector<double> pos;
+  for (double b = first; b < limit; b *= 2.0) pos.push_back(b);
+  pos.push_back(limit);
+  std::vector<double> out;
+  for (auto it = pos.rbegin(); it != pos.rend(); ++it) out.push_back(-*it);
+  out.push_back(0.0);
+  out.insert(out.end(), pos.begin(), pos.end());
+  return out;
 }
 
 // Adds `mesh` to the scene with one identity instance (or `objectToWorld`); returns the mesh index.

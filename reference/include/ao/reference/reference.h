@@ -1,0 +1,92 @@
+// The ground truth: hemisphere ambient occlusion with a local radius, by Monte Carlo over Owen-
+// scrambled Sobol points, with per-pixel error bars from independent replicates and adaptive
+// stopping. Definitions exactly as DESIGN.md §1 (ao/core/ao_definition.h).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "ao/core/ao_definition.h"
+#include "ao/core/camera.h"
+#include "ao/core/exr_io.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+
+namespace ao {
+
+class Progress;
+
+enum class SamplerKind {
+  kOwenSobol,    // hash-based Owen-scrambled, index-shuffled Sobol (Burley 2020), dims 0 and 1
+  kIndependent,  // independent uniform points from a counter hash (for comparison only)
+};
+
+// Estimator (per pixel, per replicate): directions are drawn from the weighting's own density --
+// uniform over the cone/hemisphere for `uniform`, cos(theta) for `cosine` (Malley) -- so every sample
+// value W(t/R) [t <= R] [theta <= pi/2 - beta] lies in [0,1] and O is their plain mean. Directions
+// the bias excludes score 0 without a ray. With a cone half-angle alpha < pi/2 (mentalray), O is
+// normalised over the cone (its solid angle, or pi sin^2 alpha for cosine weighting).
+struct ReferenceSettings {
+  AoDefinition definition;          // default: uniform, R = inf, no falloff, no bias, geometric normals
+  std::int64_t spp = 1024;          // samples per pixel, [replicates, 2^31); the fixed count, or the cap
+                                    // when adaptive; rounded up to a multiple of `replicates`
+  double stderrTarget = 0.0;        // default 0 = off (fixed spp); > 0: adaptive, a pixel stops once
+                                    // its standard error <= this (accessibility units)
+  double timeBudgetS = 0.0;         // default 0 = none; > 0 seconds: no new round starts after it
+                                    // (the only setting that makes results depend on the machine)
+  std::uint64_t seed = 1;           // any value; results are a pure function of (inputs, seed)
+  int replicates = 8;               // K independent Owen scrambles per pixel, [2, 64]; the estimate is
+                                    // their mean, the standard error sqrt(var(means)/K) (Owen 1997)
+  int batchSpp = 64;                // samples per pixel per round, a positive multiple of `replicates`
+  std::int64_t minSpp = 0;          // adaptive minimum before a pixel may stop; 0 = derived:
+                                    // max(batchSpp, 2.15/stderrTarget) -- see reference.cpp
+  SamplerKind sampler = SamplerKind::kOwenSobol;  // default Owen-Sobol
+
+  // Throws ao::Error naming the field when a value is out of range.
+  void Validate() const;
+  // The minimum samples per pixel the adaptive rule uses (derived when minSpp == 0).
+  std::int64_t EffectiveMinSpp() const;
+};
+
+struct ReferenceStats {
+  std::int64_t raysTraced = 0;      // occlusion/intersection queries (bias-excluded samples trace none)
+  std::int64_t samples = 0;         // sample values taken, all pixels
+  double timeMs = 0.0;              // wall time of the sampling (excludes the BVH and primary rays)
+  double raysPerSecond = 0.0;
+  std::int64_t pixels = 0;          // width * height
+  std::int64_t skyPixels = 0;       // A = 1, stderr 0, spp 0
+  std::int64_t pixelsConverged = 0; // non-sky pixels whose stderr <= target (adaptive), else 0
+  double meanStderr = 0.0;          // over non-sky pixels
+  double maxStderr = 0.0;
+  double meanSpp = 0.0;             // over non-sky pixels
+  int rounds = 0;
+  bool timeBudgetReached = false;
+};
+
+struct ReferenceResult {
+  AoImage image;  // Y = accessibility in [0,1], stderr, spp (as floats); sky: 1, 0, 0
+  ReferenceStats stats;
+};
+
+// Computes the reference for every pixel of `hits` (from RenderGBuffer with the same camera).
+// Work: rounds of `batchSpp` samples for every active pixel, pixels in fixed chunks over
+// ao::ParallelFor, rays in rtcOccluded16 packets (rtcIntersect16 when a falloff needs the hit
+// distance), denormals flushed in every worker. Deterministic: identical for any thread count;
+// a time budget only decides after which round to stop. `progress` (optional) advances by the
+// number of pixel-rounds. Throws ao::Error for invalid settings or an Embree error.
+ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
+                                 const ReferenceSettings& settings, Progress* progress = nullptr);
+
+// One pixel alone, with the same rounds and stopping rule as ComputeReference (without a time
+// budget), so it reproduces that pixel's values exactly.
+struct PixelEstimate {
+  double accessibility = 1.0;
+  double stdError = 0.0;
+  std::int64_t spp = 0;
+  std::vector<double> replicateMeans;  // accessibility of each replicate
+  std::int64_t raysTraced = 0;
+};
+PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hits, int x, int y,
+                                    const ReferenceSettings& settings);
+
+}  // namespace ao

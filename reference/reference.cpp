@@ -1,0 +1,355 @@
+// The AO reference: Monte Carlo hemisphere occlusion (DESIGN.md §1) over hash-based Owen-scrambled
+// Sobol points (Burley 2020), K independent replicates per pixel for the error bars, adaptive rounds.
+#include "ao/reference/reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "ao/core/error.h"
+#include "ao/core/parallel.h"
+#include "ao/core/progress.h"
+#include "ao/core/run_record.h"
+#include "ao/core/sampling.h"
+#include "denormals.h"
+#include "ray_scene_impl.h"
+
+namespace ao {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kMaxReplicates = 64;
+constexpr std::int64_t kPixelGrain = 16;  // pixels per ParallelFor chunk (fixed: results never depend on it)
+
+// Per-pixel sampling state: one running sum per replicate, all replicates at the same count.
+struct PixelState {
+  std::int64_t perReplicate = 0;  // samples taken by each replicate
+  bool done = false;
+  bool converged = false;
+};
+
+// Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal Basis, Revisited",
+// JCGT 6(1), 2017, listing 3): branch-free apart from the sign, no normalisation.
+void Basis(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double c = n.x * n.y * a;
+  t = glm::dvec3(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
+  b = glm::dvec3(c, sign + n.y * n.y * a, -n.y);
+}
+
+class Sampler {
+ public:
+  Sampler(const RayScene::Impl& impl, const ReferenceSettings& s) : impl_(impl), s_(s) {
+    const AoDefinition& d = s.definition;
+    cosCone_ = std::cos(d.coneHalfAngleRad);
+    sin2Cone_ = std::sin(d.coneHalfAngleRad) * std::sin(d.coneHalfAngleRad);
+    if (d.coneHalfAngleRad >= 0.5 * kPi) {  // exact hemisphere, no rounding of cos(pi/2)
+      cosCone_ = 0.0;
+      sin2Cone_ = 1.0;
+    }
+    sinBias_ = std::sin(d.angleBiasRad);
+    finite_ = std::isfinite(d.radiusWorld);
+    radiusLocal_ = finite_ ? d.radiusWorld * impl.frameScale : std::numeric_limits<double>::infinity();
+    tfar_ = finite_ ? float(radiusLocal_) : std::numeric_limits<float>::infinity();
+    needDistance_ = finite_ && d.falloff.kind != Falloff::Kind::kNone;
+    uniform_ = d.weighting == Weighting::kUniform;
+  }
+
+  // Adds `count` samples (indices first.. of every replicate) to `sums`; returns rays traced.
+  std::int64_t Run(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
+                   double* sums) const {
+    const glm::dvec3 n =
+        s_.definition.normals == NormalSource::kShading ? hit.shadingNormal : hit.geometricNormal;
+    glm::dvec3 t, b;
+    Basis(n, t, b);
+    std::int64_t rays = 0;
+    int lanes = 0;
+    int laneReplicate[16];
+    float dx[16], dy[16], dz[16];
+    auto flush = [&] {
+      if (lanes == 0) return;
+      Trace(hit.aoOrigin, dx, dy, dz, lanes, laneReplicate, sums);
+      rays += lanes;
+      lanes = 0;
+    };
+    for (int r = 0; r < s_.replicates; ++r) {
+      const std::uint32_t seed = SequenceSeed(s_.seed, pixelIndex, std::uint32_t(r));
+      const std::uint32_t seed0 = DimensionSeed(seed, 0), seed1 = DimensionSeed(seed, 1);
+      for (std::int64_t j = first; j < first + count; ++j) {
+        double u0, u1;
+        if (s_.sampler == SamplerKind::kOwenSobol) {
+          const std::uint32_t idx = NestedUniformScramble(std::uint32_t(j), seed);
+          u0 = ToUnitDouble(NestedUniformScramble(SobolSample(idx, 0), seed0));
+          u1 = ToUnitDouble(NestedUniformScramble(SobolSample(idx, 1), seed1));
+        } else {
+          u0 = ToUnitDouble(std::uint32_t(HashTuple(seed, std::uint64_t(j), 0)));
+          u1 = ToUnitDouble(std::uint32_t(HashTuple(seed, std::uint64_t(j), 1)));
+        }
+        // Uniform in solid angle over the cone: cos(theta) uniform in [cos alpha, 1]; cosine-
+        // weighted (Malley): sin^2(theta) uniform in [0, sin^2 alpha].
+        const double cosTheta = uniform_ ? 1.0 - u0 * (1.0 - cosCone_) : std::sqrt(std::max(0.0, 1.0 - u0 * sin2Cone_));
+        if (cosTheta < sinBias_) continue;  // theta > pi/2 - beta: counts as open (value 0)
+        const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
+        const double phi = 2.0 * kPi * u1;
+        const glm::dvec3 d = (sinTheta * std::cos(phi)) * t + (sinTheta * std::sin(phi)) * b + cosTheta * n;
+        dx[lanes] = float(d.x);
+        dy[lanes] = float(d.y);
+        dz[lanes] = float(d.z);
+        laneReplicate[lanes] = r;
+        if (++lanes == 16) flush();
+      }
+    }
+    flush();
+    return rays;
+  }
+
+ private:
+  void Trace(const glm::vec3& org, const float* dx, const float* dy, const float* dz, int lanes,
+             const int* laneReplicate, double* sums) const {
+    alignas(64) int valid[16];
+    RayContext ctx;
+    InitRayContext(ctx, RayKind::kAo, /*incoherent=*/true);
+    if (!needDistance_) {
+      alignas(64) RTCRay16 ray;
+      FillRays(ray, org, dx, dy, dz, lanes, valid);
+      rtcOccluded16(valid, impl_.top, &ctx.embree, &ray);
+      for (int i = 0; i < lanes; ++i)
+        if (ray.tfar[i] == -std::numeric_limits<float>::infinity()) sums[laneReplicate[i]] += 1.0;
+      return;
+    }
+    alignas(64) RTCRayHit16 rh;
+    FillRays(rh.ray, org, dx, dy, dz, lanes, valid);
+    for (int i = 0; i < 16; ++i) {
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_.top, &ctx.embree, &rh);
+    for (int i = 0; i < lanes; ++i) {
+      if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      const double sNorm = std::clamp(double(rh.ray.tfar[i]) / radiusLocal_, 0.0, 1.0);
+      sums[laneReplicate[i]] += std::clamp(s_.definition.falloff.Eval(sNorm), 0.0, 1.0);
+    }
+  }
+
+  void FillRays(RTCRay16& ray, const glm::vec3& org, const float* dx, const float* dy, const float* dz, int lanes,
+                int* valid) const {
+    for (int i = 0; i < 16; ++i) {
+      const bool on = i < lanes;
+      valid[i] = on ? -1 : 0;
+      ray.org_x[i] = org.x;
+      ray.org_y[i] = org.y;
+      ray.org_z[i] = org.z;
+      ray.dir_x[i] = on ? dx[i] : 0.0f;
+      ray.dir_y[i] = on ? dy[i] : 0.0f;
+      ray.dir_z[i] = on ? dz[i] : 1.0f;
+      ray.tnear[i] = 0.0f;
+      ray.tfar[i] = tfar_;
+      ray.time[i] = 0.0f;
+      ray.mask[i] = 0xffffffffu;
+      ray.id[i] = unsigned(i);
+      ray.flags[i] = 0;
+    }
+  }
+
+  const RayScene::Impl& impl_;
+  const ReferenceSettings& s_;
+  double cosCone_ = 0.0, sin2Cone_ = 1.0, sinBias_ = 0.0, radiusLocal_ = 0.0;
+  float tfar_ = 0.0f;
+  bool finite_ = false, needDistance_ = false, uniform_ = true;
+};
+
+struct Estimate {
+  double accessibility;
+  double stdError;
+};
+
+// Mean of the replicate means and its standard error from their spread (independent scrambles:
+// the K replicate means are i.i.d., so var(mean) = var(replicate mean)/K, estimated unbiasedly).
+Estimate Estimate_(const double* sums, int k, std::int64_t perReplicate) {
+  if (perReplicate == 0) return {1.0, 0.0};
+  double mean = 0.0;
+  for (int r = 0; r < k; ++r) mean += sums[r] / double(perReplicate);
+  mean /= k;
+  double ss = 0.0;
+  for (int r = 0; r < k; ++r) {
+    const double d = sums[r] / double(perReplicate) - mean;
+    ss += d * d;
+  }
+  const double se = std::sqrt(ss / (double(k) * double(k - 1)));
+  return {std::clamp(1.0 - mean, 0.0, 1.0), se};
+}
+
+std::int64_t RoundUp(std::int64_t v, std::int64_t m) { return (v + m - 1) / m * m; }
+
+// One round for one pixel: the next batch, then the stopping rule. Shared by the image and the
+// single-pixel path so both give identical values.
+std::int64_t AdvancePixel(const Sampler& sampler, const ReferenceSettings& s, std::int64_t sppCap,
+                          std::int64_t minSpp, const PrimaryHit& hit, std::uint64_t pixelIndex, PixelState& st,
+                          double* sums) {
+  const int k = s.replicates;
+  const std::int64_t have = st.perReplicate * k;
+  const std::int64_t add = std::min<std::int64_t>(s.batchSpp, sppCap - have) / k;
+  const std::int64_t rays = sampler.Run(hit, pixelIndex, st.perReplicate, add, sums);
+  st.perReplicate += add;
+  const std::int64_t n = st.perReplicate * k;
+  if (s.stderrTarget > 0.0 && n >= minSpp && Estimate_(sums, k, st.perReplicate).stdError <= s.stderrTarget) {
+    st.done = true;
+    st.converged = true;
+  }
+  if (n >= sppCap) st.done = true;
+  return rays;
+}
+
+}  // namespace
+
+void ReferenceSettings::Validate() const {
+  definition.Validate();
+  if (replicates < 2 || replicates > kMaxReplicates)
+    throw Error(fmt::format("reference: replicates {} must be in [2, {}]", replicates, kMaxReplicates));
+  if (batchSpp < replicates || batchSpp % replicates != 0)
+    throw Error(fmt::format("reference: batch {} must be a positive multiple of the replicates ({})", batchSpp,
+                            replicates));
+  if (spp < 1 || spp >= (std::int64_t(1) << 31)) throw Error(fmt::format("reference: spp {} must be in [1, 2^31)", spp));
+  if (!(stderrTarget >= 0.0) || !std::isfinite(stderrTarget))
+    throw Error(fmt::format("reference: stderr_target {} must be >= 0 and finite", stderrTarget));
+  if (!(timeBudgetS >= 0.0) || !std::isfinite(timeBudgetS))
+    throw Error(fmt::format("reference: time_budget {} s must be >= 0 and finite", timeBudgetS));
+  if (minSpp < 0) throw Error(fmt::format("reference: min_spp {} must be >= 0", minSpp));
+}
+
+// Why 2.15/target: a pixel whose rays all miss reports stderr 0 and would stop at once. With n
+// independent samples, an occluder covering a fraction p of the (weighted) hemisphere is missed
+// by all of them with probability (1-p)^n <= 1% as soon as p >= ln(100)/n = 4.6/n; below that, the
+// pixel's true standard error is at most sqrt(p/n) <= sqrt(4.6)/n = 2.15/n (sample values lie in
+// [0,1]). So n >= 2.15/target keeps such a false stop within the target in 99% of cases;
+// stratified (Owen-scrambled) points miss small occluders less often, so this is conservative.
+std::int64_t ReferenceSettings::EffectiveMinSpp() const {
+  if (minSpp > 0) return RoundUp(minSpp, replicates);
+  if (!(stderrTarget > 0.0)) return RoundUp(batchSpp, replicates);
+  const double n = std::ceil(2.15 / stderrTarget);
+  const std::int64_t derived = n < 1e12 ? std::int64_t(n) : std::int64_t(1e12);
+  return RoundUp(std::max<std::int64_t>(batchSpp, derived), batchSpp);
+}
+
+ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
+                                 const ReferenceSettings& settings, Progress* progress) {
+  settings.Validate();
+  if (hits.width != camera.width || hits.height != camera.height ||
+      hits.hits.size() != std::size_t(hits.width) * std::size_t(hits.height))
+    throw Error(fmt::format("reference: primary hits {}x{} do not match the camera's {}x{}", hits.width,
+                            hits.height, camera.width, camera.height));
+  const RayScene::Impl& impl = scene.GetImpl();
+  const int k = settings.replicates;
+  const std::int64_t sppCap = RoundUp(settings.spp, k);
+  const std::int64_t minSpp = settings.EffectiveMinSpp();
+  const Sampler sampler(impl, settings);
+  const int w = hits.width, h = hits.height;
+  const std::size_t count = hits.hits.size();
+
+  std::vector<PixelState> state(count);
+  std::vector<double> sums(count * std::size_t(k), 0.0);
+  std::vector<std::int64_t> active;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (hits.hits[i].IsSky()) state[i].done = true;
+    else active.push_back(std::int64_t(i));
+  }
+  ReferenceResult result;
+  ReferenceStats& st = result.stats;
+  st.pixels = std::int64_t(count);
+  st.skyPixels = std::int64_t(count - active.size());
+
+  const double t0 = NowMs();
+  std::vector<std::int64_t> chunkRays;
+  while (!active.empty()) {
+    const std::int64_t chunks = ChunkCount(0, std::int64_t(active.size()), kPixelGrain);
+    chunkRays.assign(std::size_t(chunks), 0);
+    ParallelFor(0, std::int64_t(active.size()), kPixelGrain, [&](std::int64_t b, std::int64_t e) {
+      DenormalsFlushed ftz;
+      std::int64_t rays = 0;
+      for (std::int64_t a = b; a < e; ++a) {
+        const auto i = std::size_t(active[std::size_t(a)]);
+        rays += AdvancePixel(sampler, settings, sppCap, minSpp, hits.hits[i], std::uint64_t(i), state[i],
+                             &sums[i * std::size_t(k)]);
+      }
+      chunkRays[std::size_t(b / kPixelGrain)] = rays;
+      if (progress != nullptr) progress->Advance(e - b);
+    });
+    for (std::int64_t r : chunkRays) st.raysTraced += r;  // integer sums: order-free, done in order anyway
+    ++st.rounds;
+    std::vector<std::int64_t> next;
+    next.reserve(active.size());
+    for (std::int64_t i : active)
+      if (!state[std::size_t(i)].done) next.push_back(i);
+    active.swap(next);
+    impl.ThrowIfDeviceError("tracing AO rays");
+    if (settings.timeBudgetS > 0.0 && !active.empty() && NowMs() - t0 >= 1000.0 * settings.timeBudgetS) {
+      st.timeBudgetReached = true;
+      break;
+    }
+  }
+  st.timeMs = NowMs() - t0;
+  st.raysPerSecond = st.timeMs > 0.0 ? double(st.raysTraced) / (st.timeMs * 1e-3) : 0.0;
+
+  AoImage& img = result.image;
+  img.accessibility = Plane(w, h, 1.0f);
+  img.stdError = Plane(w, h, 0.0f);
+  img.spp = Plane(w, h, 0.0f);
+  double seSum = 0.0, sppSum = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (hits.hits[i].IsSky()) continue;
+    const Estimate e = Estimate_(&sums[i * std::size_t(k)], k, state[i].perReplicate);
+    const std::int64_t n = state[i].perReplicate * k;
+    img.accessibility.data[i] = float(e.accessibility);
+    img.stdError.data[i] = float(e.stdError);
+    img.spp.data[i] = float(n);
+    st.samples += n;
+    seSum += e.stdError;
+    sppSum += double(n);
+    st.maxStderr = std::max(st.maxStderr, e.stdError);
+    if (settings.stderrTarget > 0.0 && e.stdError <= settings.stderrTarget) ++st.pixelsConverged;
+  }
+  const std::int64_t lit = st.pixels - st.skyPixels;
+  if (lit > 0) {
+    st.meanStderr = seSum / double(lit);
+    st.meanSpp = sppSum / double(lit);
+  }
+  img.attributes["definition"] = settings.definition.Describe();
+  img.attributes["seed"] = std::to_string(settings.seed);
+  img.attributes["replicates"] = std::to_string(k);
+  return result;
+}
+
+PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hits, int x, int y,
+                                    const ReferenceSettings& settings) {
+  settings.Validate();
+  if (x < 0 || y < 0 || x >= hits.width || y >= hits.height)
+    throw Error(fmt::format("debug pixel ({}, {}) is outside the {}x{} image", x, y, hits.width, hits.height));
+  const int k = settings.replicates;
+  const std::size_t i = std::size_t(y) * std::size_t(hits.width) + std::size_t(x);
+  PixelEstimate out;
+  const PrimaryHit& hit = hits.hits[i];
+  if (hit.IsSky()) {
+    out.replicateMeans.assign(std::size_t(k), 1.0);
+    return out;
+  }
+  const Sampler sampler(scene.GetImpl(), settings);
+  std::vector<double> sums(std::size_t(k), 0.0);
+  PixelState st;
+  DenormalsFlushed ftz;
+  while (!st.done)
+    out.raysTraced += AdvancePixel(sampler, settings, RoundUp(settings.spp, k), settings.EffectiveMinSpp(), hit,
+                                   std::uint64_t(i), st, sums.data());
+  scene.GetImpl().ThrowIfDeviceError("tracing AO rays");
+  const Estimate e = Estimate_(sums.data(), k, st.perReplicate);
+  out.accessibility = e.accessibility;
+  out.stdError = e.stdError;
+  out.spp = st.perReplicate * k;
+  for (int r = 0; r < k; ++r) out.replicateMeans.push_back(1.0 - sums[std::size_t(r)] / double(st.perReplicate));
+  return out;
+}
+
+}  // namespace ao
