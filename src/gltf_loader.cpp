@@ -2,6 +2,8 @@
 // buffers; every index, accessor range, node link and value is validated here before use, so a
 // malformed file is refused with a message naming the file and the element, never read out of
 // bounds. Images are kept encoded and only masks' base-colour textures are decoded (OpenImageIO).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,16 +11,14 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <map>
-#include <string>
-#include <utility>
-#include <vector>
-
-#include <fmt/format.h>
 #include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
 
 // tinygltf is a shared library here; the header only declares. Its stb image hooks are not used
 // (we install our own image loader), so don't reference them.
@@ -36,8 +36,7 @@ namespace {
 // requires them still loads. KHR_mesh_quantization only widens accessor component types, which
 // ReadComponent handles in general.
 constexpr std::array<const char*, 4> kAcceptedRequiredExtensions = {
-    "KHR_mesh_quantization", "KHR_materials_unlit", "KHR_materials_emissive_strength",
-    "KHR_lights_punctual"};
+    "KHR_mesh_quantization", "KHR_materials_unlit", "KHR_materials_emissive_strength", "KHR_lights_punctual"};
 
 // Guards against node graphs that are acyclic but exponentially shared (a node reachable along
 // 2^60 paths): no real model comes near 16M node visits, and each visit may add instances.
@@ -61,9 +60,8 @@ std::string OneLine(std::string s) {
 // tinygltf image callback: keep the encoded bytes (URIs and data URIs) and decode nothing. Images
 // in buffer views are read later from the validated view, because tinygltf hands us a pointer into
 // the buffer without checking the view's range.
-bool KeepEncodedImage(tinygltf::Image* image, const int /*imageIndex*/, std::string* /*err*/,
-                      std::string* /*warn*/, int /*reqWidth*/, int /*reqHeight*/,
-                      const unsigned char* bytes, int size, void* /*user*/) {
+bool KeepEncodedImage(tinygltf::Image* image, const int /*imageIndex*/, std::string* /*err*/, std::string* /*warn*/,
+                      int /*reqWidth*/, int /*reqHeight*/, const unsigned char* bytes, int size, void* /*user*/) {
   image->as_is = true;
   if (image->bufferView < 0 && bytes != nullptr && size > 0) image->image.assign(bytes, bytes + size);
   return true;
@@ -71,23 +69,32 @@ bool KeepEncodedImage(tinygltf::Image* image, const int /*imageIndex*/, std::str
 
 int ComponentCount(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    default: return 0;
+    case TINYGLTF_TYPE_SCALAR:
+      return 1;
+    case TINYGLTF_TYPE_VEC2:
+      return 2;
+    case TINYGLTF_TYPE_VEC3:
+      return 3;
+    case TINYGLTF_TYPE_VEC4:
+      return 4;
+    default:
+      return 0;
   }
 }
 
 int ComponentSize(int componentType) {
   switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;  // INT and DOUBLE are not valid glTF 2.0 vertex data
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;  // INT and DOUBLE are not valid glTF 2.0 vertex data
   }
 }
 
@@ -117,7 +124,8 @@ float ReadComponent(const AccessorView& v, std::size_t i, int c) {
       const auto x = static_cast<std::int8_t>(*p);
       return v.normalized ? std::max(float(x) / 127.0f, -1.0f) : float(x);
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return v.normalized ? float(*p) / 255.0f : float(*p);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return v.normalized ? float(*p) / 255.0f : float(*p);
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
       std::int16_t x;
       std::memcpy(&x, p, 2);
@@ -133,7 +141,8 @@ float ReadComponent(const AccessorView& v, std::size_t i, int c) {
       std::memcpy(&x, p, 4);
       return v.normalized ? float(double(x) / 4294967295.0) : float(x);
     }
-    default: return 0.0f;  // excluded by Loader::View
+    default:
+      return 0.0f;  // excluded by Loader::View
   }
 }
 
@@ -141,7 +150,8 @@ std::uint32_t ReadIndex(const AccessorView& v, std::size_t i) {
   if (v.base == nullptr) return 0;
   const unsigned char* p = v.base + i * v.stride;
   switch (v.componentType) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return *p;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
       std::uint16_t x;
       std::memcpy(&x, p, 2);
@@ -199,10 +209,9 @@ class Loader {
       VisitNode(n, glm::dmat4(1.0), 0);
     }
     if (skippedPrimitives_ > 0)
-      Warn(fmt::format("{}: skipped {} primitive(s) without triangles (points or lines), first {}",
-                       file_, skippedPrimitives_, firstSkipped_));
-    if (scene_.TriangleCount() == 0)
-      Fail(fmt::format("scenes[{}] has no triangles", sceneIndex));
+      Warn(fmt::format("{}: skipped {} primitive(s) without triangles (points or lines), first {}", file_,
+                       skippedPrimitives_, firstSkipped_));
+    if (scene_.TriangleCount() == 0) Fail(fmt::format("scenes[{}] has no triangles", sceneIndex));
     return std::move(scene_);
   }
 
@@ -211,12 +220,13 @@ class Loader {
 
   void CheckExtensions() const {
     for (const std::string& ext : model_.extensionsRequired) {
-      const bool accepted = std::find(kAcceptedRequiredExtensions.begin(), kAcceptedRequiredExtensions.end(),
-                                      ext) != kAcceptedRequiredExtensions.end();
+      const bool accepted = std::find(kAcceptedRequiredExtensions.begin(), kAcceptedRequiredExtensions.end(), ext) !=
+                            kAcceptedRequiredExtensions.end();
       if (!accepted) {
         if (ext == "KHR_draco_mesh_compression")
-          Fail("requires KHR_draco_mesh_compression (Draco-compressed meshes are not supported; "
-               "decompress the file first, e.g. with gltf-transform)");
+          Fail(
+              "requires KHR_draco_mesh_compression (Draco-compressed meshes are not supported; "
+              "decompress the file first, e.g. with gltf-transform)");
         Fail(fmt::format("requires unsupported extension {}", ext));
       }
     }
@@ -224,7 +234,8 @@ class Loader {
 
   void VisitNode(int n, const glm::dmat4& parent, int depth) {
     const std::string where = fmt::format("nodes[{}]", n);
-    if (onPath_[std::size_t(n)]) Fail(fmt::format("{}: recursive node hierarchy (the node is its own ancestor)", where));
+    if (onPath_[std::size_t(n)])
+      Fail(fmt::format("{}: recursive node hierarchy (the node is its own ancestor)", where));
     if (depth > kMaxNodeDepth) Fail(fmt::format("{}: node hierarchy deeper than {} levels", where, kMaxNodeDepth));
     if (++nodeVisits_ > kMaxNodeVisits)
       Fail(fmt::format("node graph expands to more than {} node visits (nodes shared along too many paths)",
@@ -244,8 +255,10 @@ class Loader {
     } else if (node.mesh < -1) {
       Fail(fmt::format("{}: mesh {} does not exist", where, node.mesh));
     }
-    if (node.camera >= 0) AddCamera(node.camera, world, where);
-    else if (node.camera < -1) Fail(fmt::format("{}: camera {} does not exist", where, node.camera));
+    if (node.camera >= 0)
+      AddCamera(node.camera, world, where);
+    else if (node.camera < -1)
+      Fail(fmt::format("{}: camera {} does not exist", where, node.camera));
 
     onPath_[std::size_t(n)] = 1;
     for (std::size_t c = 0; c < node.children.size(); ++c) {
@@ -267,11 +280,13 @@ class Loader {
       glm::dvec3 t(0.0), s(1.0);
       glm::dquat r(1.0, 0.0, 0.0, 0.0);
       if (!node.translation.empty()) {
-        if (node.translation.size() != 3) Fail(fmt::format("{}.translation has {} values, not 3", where, node.translation.size()));
+        if (node.translation.size() != 3)
+          Fail(fmt::format("{}.translation has {} values, not 3", where, node.translation.size()));
         t = glm::dvec3(node.translation[0], node.translation[1], node.translation[2]);
       }
       if (!node.rotation.empty()) {
-        if (node.rotation.size() != 4) Fail(fmt::format("{}.rotation has {} values, not 4", where, node.rotation.size()));
+        if (node.rotation.size() != 4)
+          Fail(fmt::format("{}.rotation has {} values, not 4", where, node.rotation.size()));
         // glTF stores (x, y, z, w); glm's constructor takes (w, x, y, z).
         r = glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
         const double len = glm::length(r);
@@ -350,13 +365,14 @@ class Loader {
       Fail(fmt::format("{}: bytes [{}, {}) lie outside buffers[{}] ({} bytes)", bw, bv.byteOffset,
                        std::uint64_t(bv.byteOffset) + bv.byteLength, bv.buffer, data.size()));
     v.stride = bv.byteStride != 0 ? bv.byteStride : elemSize;
-    if (v.stride < elemSize) Fail(fmt::format("{}: byteStride {} is smaller than one element ({} bytes)", bw, v.stride, elemSize));
+    if (v.stride < elemSize)
+      Fail(fmt::format("{}: byteStride {} is smaller than one element ({} bytes)", bw, v.stride, elemSize));
     if (v.count > 0) {
       // (count-1)*stride cannot overflow 64 bits: count <= 2^32 in tinygltf, stride <= 2^32.
       const std::uint64_t end = std::uint64_t(acc.byteOffset) + std::uint64_t(v.count - 1) * v.stride + elemSize;
       if (acc.byteOffset > bv.byteLength || end > bv.byteLength)
-        Fail(fmt::format("{}: {} elements from byte {} need {} bytes, {} has {}", aw, v.count,
-                         acc.byteOffset, end, bw, bv.byteLength));
+        Fail(fmt::format("{}: {} elements from byte {} need {} bytes, {} has {}", aw, v.count, acc.byteOffset, end, bw,
+                         bv.byteLength));
     }
     v.base = data.data() + bv.byteOffset + acc.byteOffset;
     return v;
@@ -376,15 +392,20 @@ class Loader {
       const std::string mw = fmt::format("materials[{}]", g);
       m.name = gm.name.empty() ? mw : gm.name;
       m.doubleSided = gm.doubleSided;
-      if (gm.alphaMode == "OPAQUE") m.alphaMode = AlphaMode::kOpaque;
-      else if (gm.alphaMode == "MASK") m.alphaMode = AlphaMode::kMask;
-      else if (gm.alphaMode == "BLEND") m.alphaMode = AlphaMode::kBlend;
-      else Fail(fmt::format("{}.alphaMode '{}' is not OPAQUE, MASK or BLEND", mw, gm.alphaMode));
+      if (gm.alphaMode == "OPAQUE")
+        m.alphaMode = AlphaMode::kOpaque;
+      else if (gm.alphaMode == "MASK")
+        m.alphaMode = AlphaMode::kMask;
+      else if (gm.alphaMode == "BLEND")
+        m.alphaMode = AlphaMode::kBlend;
+      else
+        Fail(fmt::format("{}.alphaMode '{}' is not OPAQUE, MASK or BLEND", mw, gm.alphaMode));
       if (!std::isfinite(gm.alphaCutoff) || gm.alphaCutoff < 0.0)
         Fail(fmt::format("{}.alphaCutoff = {} must be finite and >= 0", mw, gm.alphaCutoff));
       m.alphaCutoff = float(gm.alphaCutoff);
       const std::vector<double>& f = gm.pbrMetallicRoughness.baseColorFactor;
-      if (f.size() != 4) Fail(fmt::format("{}.pbrMetallicRoughness.baseColorFactor has {} values, not 4", mw, f.size()));
+      if (f.size() != 4)
+        Fail(fmt::format("{}.pbrMetallicRoughness.baseColorFactor has {} values, not 4", mw, f.size()));
       if (!std::isfinite(f[3])) Fail(fmt::format("{}.pbrMetallicRoughness.baseColorFactor alpha is not finite", mw));
       m.baseAlpha = float(std::clamp(f[3], 0.0, 1.0));
       const tinygltf::TextureInfo& ti = gm.pbrMetallicRoughness.baseColorTexture;
@@ -417,7 +438,8 @@ class Loader {
       Fail(fmt::format("{}: image {} does not exist (extension-only image sources are not supported)", tw, tex.source));
     bool repeat = true;
     if (tex.sampler >= 0) {
-      if (tex.sampler >= int(model_.samplers.size())) Fail(fmt::format("{}: sampler {} does not exist", tw, tex.sampler));
+      if (tex.sampler >= int(model_.samplers.size()))
+        Fail(fmt::format("{}: sampler {} does not exist", tw, tex.sampler));
       const tinygltf::Sampler& s = model_.samplers[std::size_t(tex.sampler)];
       const bool clampS = s.wrapS == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
       const bool clampT = s.wrapT == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
@@ -425,8 +447,8 @@ class Loader {
       repeat = !(clampS && clampT);
       if (clampS != clampT || s.wrapS == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ||
           s.wrapT == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT)
-        Warn(fmt::format("{}: samplers[{}]: wrap modes ({}, {}) approximated by {} on both axes", file_,
-                         tex.sampler, s.wrapS, s.wrapT, repeat ? "repeat" : "clamp-to-edge"));
+        Warn(fmt::format("{}: samplers[{}]: wrap modes ({}, {}) approximated by {} on both axes", file_, tex.sampler,
+                         s.wrapS, s.wrapT, repeat ? "repeat" : "clamp-to-edge"));
     }
     const int im = tex.source;
     const tinygltf::Image& image = model_.images[std::size_t(im)];
@@ -444,7 +466,8 @@ class Loader {
       alpha = LoadAlphaTextureFromMemory(fmt::format("{}#{}", file_, iw), data.data() + bv.byteOffset, bv.byteLength);
     } else if (!image.image.empty()) {
       const bool dataUri = image.uri.empty();  // tinygltf records uri only for external files
-      const std::string name = dataUri ? fmt::format("{}#{}", file_, iw) : fmt::format("{}#{} ({})", file_, iw, image.uri);
+      const std::string name =
+          dataUri ? fmt::format("{}#{}", file_, iw) : fmt::format("{}#{} ({})", file_, iw, image.uri);
       alpha = LoadAlphaTextureFromMemory(name, image.image.data(), image.image.size());
     } else {
       Fail(fmt::format("{}: image '{}' is missing or empty", iw, image.uri));
@@ -525,7 +548,8 @@ class Loader {
     const std::size_t n = idx.size();
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       if (n % 3 != 0)
-        Fail(fmt::format("{}: {} {} is not a multiple of 3 for TRIANGLES", where, n, prim.indices >= 0 ? "indices" : "vertices"));
+        Fail(fmt::format("{}: {} {} is not a multiple of 3 for TRIANGLES", where, n,
+                         prim.indices >= 0 ? "indices" : "vertices"));
       mesh.triangles.reserve(n / 3);
       for (std::size_t i = 0; i + 2 < n; i += 3) mesh.triangles.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
     } else if (n >= 3) {
@@ -568,7 +592,8 @@ class Loader {
       if (a < 0 || a >= int(model_.accessors.size()))
         Fail(fmt::format("{}.attributes.{}: accessor {} does not exist", where, name, a));
       if (model_.accessors[std::size_t(a)].count != nv)
-        Fail(fmt::format("{}: {} has {} elements, POSITION has {}", where, name, model_.accessors[std::size_t(a)].count, nv));
+        Fail(fmt::format("{}: {} has {} elements, POSITION has {}", where, name, model_.accessors[std::size_t(a)].count,
+                         nv));
     }
 
     const int index = int(scene_.meshes.size());
@@ -637,8 +662,8 @@ Scene LoadGltf(const std::string& path) {
   std::string err, warn;
   bool ok = false;
   try {
-    ok = binary ? gltf.LoadBinaryFromFile(&model, &err, &warn, path)
-                : gltf.LoadASCIIFromFile(&model, &err, &warn, path);
+    ok =
+        binary ? gltf.LoadBinaryFromFile(&model, &err, &warn, path) : gltf.LoadASCIIFromFile(&model, &err, &warn, path);
   } catch (const std::exception& e) {
     throw Error(fmt::format("{}: {}", path, e.what()));
   }

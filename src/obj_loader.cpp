@@ -1,6 +1,9 @@
 // obj_loader: Wavefront OBJ + MTL to ao::Scene through tinyobjloader (triangulated), one mesh per
 // (shape, material) with compacted vertices; MTL `map_d` becomes an alpha mask. Indices and values
 // are validated here, since tinyobjloader only warns about out-of-range indices.
+#include <fmt/format.h>
+#include <tiny_obj_loader.h>
+
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -12,9 +15,6 @@
 #include <unordered_map>
 #include <utility>
 #include <vector>
-
-#include <fmt/format.h>
-#include <tiny_obj_loader.h>
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
@@ -208,8 +208,8 @@ Scene LoadObj(const std::string& path) {
           throw Error(fmt::format("{}: {}: face {}: normal {} out of range ({} normals)", path, shapeName, f,
                                   ix.normal_index + 1, nn));
         if (ix.texcoord_index >= 0 && std::size_t(ix.texcoord_index) >= nt)
-          throw Error(fmt::format("{}: {}: face {}: texture coordinate {} out of range ({} given)", path,
-                                  shapeName, f, ix.texcoord_index + 1, nt));
+          throw Error(fmt::format("{}: {}: face {}: texture coordinate {} out of range ({} given)", path, shapeName, f,
+                                  ix.texcoord_index + 1, nt));
         if (!Finite3(&attrib.vertices[3 * std::size_t(ix.vertex_index)]))
           throw Error(fmt::format("{}: vertex {} is not finite", path, ix.vertex_index + 1));
         if (group.wantUv && ix.texcoord_index < 0)
@@ -231,8 +231,9 @@ Scene LoadObj(const std::string& path) {
     for (Group& group : groups) {
       if (group.corners.empty()) continue;
       Mesh mesh;
-      mesh.name = group.material >= 0 ? fmt::format("{}/{}", shapeName, scene.materials[std::size_t(group.material)].name)
-                                       : shapeName;
+      mesh.name = group.material >= 0
+                      ? fmt::format("{}/{}", shapeName, scene.materials[std::size_t(group.material)].name)
+                      : shapeName;
       mesh.material = group.material;
       std::unordered_map<CornerKey, std::uint32_t, CornerHash> vertexOf;
       vertexOf.reserve(group.corners.size());
@@ -258,9 +259,11 @@ Scene LoadObj(const std::string& path) {
         remap[c] = it->second;
       }
       mesh.triangles.reserve(group.corners.size() / 3);
-      for (std::size_t c = 0; c + 2 < remap.size(); c += 3) mesh.triangles.emplace_back(remap[c], remap[c + 1], remap[c + 2]);
+      for (std::size_t c = 0; c + 2 < remap.size(); c += 3)
+        mesh.triangles.emplace_back(remap[c], remap[c + 1], remap[c + 2]);
       if (const std::size_t bad = RepairNormals(&mesh); bad > 0)
-        Warn(fmt::format("{}: {}: {} zero-length or non-finite normal(s) replaced by face normals", path, mesh.name, bad));
+        Warn(fmt::format("{}: {}: {} zero-length or non-finite normal(s) replaced by face normals", path, mesh.name,
+                         bad));
       scene.instances.push_back(Instance{int(scene.meshes.size()), glm::dmat4(1.0), mesh.name});
       scene.meshes.push_back(std::move(mesh));
     }

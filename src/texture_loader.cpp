@@ -1,15 +1,15 @@
 // texture_loader: reads the alpha channel of an image (file or encoded bytes in memory) through
 // OpenImageIO, for alpha-masked materials. Refuses absurd sizes before allocating.
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
-
-#include <fmt/format.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
@@ -26,12 +26,11 @@ constexpr int kMaxTextureSide = 16384;
 AlphaTexture ReadAlpha(OIIO::ImageInput& in, const std::string& name) {
   const OIIO::ImageSpec& spec = in.spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    throw Error(fmt::format("{}: image has no pixels ({}x{}, {} channels)", name, spec.width,
-                            spec.height, spec.nchannels));
+    throw Error(
+        fmt::format("{}: image has no pixels ({}x{}, {} channels)", name, spec.width, spec.height, spec.nchannels));
   if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.depth > 1)
-    throw Error(fmt::format("{}: image of {}x{}x{} texels exceeds the {}x{} limit for masks", name,
-                            spec.width, spec.height, spec.depth, kMaxTextureSide,
-                            kMaxTextureSide));
+    throw Error(fmt::format("{}: image of {}x{}x{} texels exceeds the {}x{} limit for masks", name, spec.width,
+                            spec.height, spec.depth, kMaxTextureSide, kMaxTextureSide));
   AlphaTexture tex;
   tex.name = name;
   tex.width = spec.width;
@@ -83,8 +82,7 @@ AlphaTexture LoadAlphaTexture(const std::string& path) {
   return tex;
 }
 
-AlphaTexture LoadAlphaTextureFromMemory(const std::string& name, const unsigned char* data,
-                                        std::size_t size) {
+AlphaTexture LoadAlphaTextureFromMemory(const std::string& name, const unsigned char* data, std::size_t size) {
   if (data == nullptr || size == 0) throw Error(fmt::format("{}: image data is empty", name));
   const std::string hint = FormatHint(name, data, size);
   if (hint.empty()) throw Error(fmt::format("{}: unrecognised image format", name));

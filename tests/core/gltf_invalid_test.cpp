@@ -1,12 +1,12 @@
 // Every file under ../shared/scenes/gltf-invalid is loaded in-process: it is either refused with an
 // ao::Error naming the file (and, for the files listed below, the stated problem) or loads with the
 // stated result. The table matches docs/loaders.md; files added later are covered by the walk.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <map>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
@@ -17,8 +17,8 @@ namespace {
 
 struct Expectation {
   bool loads;
-  std::string message;     // refused: a substring of the error
-  std::size_t triangles;   // loads: triangle count after instancing
+  std::string message;    // refused: a substring of the error
+  std::size_t triangles;  // loads: triangle count after instancing
 };
 
 // Keep in step with the table in docs/loaders.md.

@@ -1,17 +1,17 @@
 // glTF loader tests: small models written by the tests themselves (JSON with base64 data-URI
 // buffers, and .glb files assembled here), checked against hand-computed triangles, world
 // positions, cameras and materials; plus the real 2 Cylinder Engine from ../shared/scenes.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <OpenImageIO/imageio.h>
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
@@ -52,8 +52,8 @@ class GltfBuilder {
  public:
   GltfBuilder() {
     doc_["asset"] = {{"version", "2.0"}};
-    for (const char* k : {"accessors", "bufferViews", "meshes", "nodes", "materials", "textures", "images",
-                          "samplers", "cameras"})
+    for (const char* k :
+         {"accessors", "bufferViews", "meshes", "nodes", "materials", "textures", "images", "samplers", "cameras"})
       doc_[k] = json::array();
   }
 
@@ -70,7 +70,10 @@ class GltfBuilder {
   }
   int Accessor(int view, int componentType, const char* type, std::size_t count, std::size_t byteOffset = 0,
                bool normalized = false) {
-    json a = {{"bufferView", view}, {"componentType", componentType}, {"type", type}, {"count", count},
+    json a = {{"bufferView", view},
+              {"componentType", componentType},
+              {"type", type},
+              {"count", count},
               {"byteOffset", byteOffset}};
     if (normalized) a["normalized"] = true;
     doc_["accessors"].push_back(a);
@@ -100,8 +103,8 @@ class GltfBuilder {
   // .gltf with the buffer as a base64 data URI.
   std::string WriteGltf(const std::string& path) {
     json d = doc_;
-    d["buffers"] = json::array({{{"byteLength", bin_.size()},
-                                 {"uri", "data:application/octet-stream;base64," + Base64(bin_)}}});
+    d["buffers"] =
+        json::array({{{"byteLength", bin_.size()}, {"uri", "data:application/octet-stream;base64," + Base64(bin_)}}});
     std::ofstream(path) << d.dump(1);
     return path;
   }
@@ -189,13 +192,13 @@ TEST(LoaderGltf, InterleavedStrideOffsetAndNormalizedAttributes) {
   const std::string dir = test::ScratchDir("loader_gltf_stride");
   GltfBuilder b;
   // Interleaved: position (3 floats) then normal (3 floats), 24-byte stride.
-  const std::vector<float> inter = {0, 0, 0, 0, 0, 2,  1, 0, 0, 0, 0, 3,  0, 1, 0, 0, 0, 0.5f};
+  const std::vector<float> inter = {0, 0, 0, 0, 0, 2, 1, 0, 0, 0, 0, 3, 0, 1, 0, 0, 0, 0.5f};
   const int view = b.View(inter, 24);
   const int pos = b.Accessor(view, kFloat, "VEC3", 3, 0);
   const int nrm = b.Accessor(view, kFloat, "VEC3", 3, 12);
   // Normalised signed bytes as in KHR_mesh_quantization: -127 -> -1 and -128 clamps to -1.
-  const int qpos = b.Accessor(b.View(std::vector<std::int8_t>{127, 0, 0, 0, -128, 0, 0, 0, 64, 0}), kByte,
-                              "VEC3", 3, 0, true);
+  const int qpos =
+      b.Accessor(b.View(std::vector<std::int8_t>{127, 0, 0, 0, -128, 0, 0, 0, 64, 0}), kByte, "VEC3", 3, 0, true);
   b.Doc()["extensionsUsed"] = {"KHR_mesh_quantization"};
   b.Doc()["extensionsRequired"] = {"KHR_mesh_quantization"};
   b.Mesh({{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}}, {{"attributes", {{"POSITION", qpos}}}}});
@@ -231,10 +234,10 @@ TEST(LoaderGltf, HierarchyWithMatrixAndTrs) {
   b.Mesh({{{"attributes", {{"POSITION", pos}}}}});
   const double h = std::sqrt(0.5);
   // Child: T = (0.5, 0, 0), R = 90 deg about z, S = (1, 3, 1).
-  const int child = b.Node({{"mesh", 0}, {"translation", {0.5, 0, 0}}, {"rotation", {0, 0, h, h}}, {"scale", {1, 3, 1}}});
+  const int child =
+      b.Node({{"mesh", 0}, {"translation", {0.5, 0, 0}}, {"rotation", {0, 0, h, h}}, {"scale", {1, 3, 1}}});
   // Parent: uniform scale 2 then translation (1.25, -2, 3), as a column-major matrix.
-  const int parent = b.Node({{"children", {child}},
-                             {"matrix", {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1.25, -2, 3, 1}}});
+  const int parent = b.Node({{"children", {child}}, {"matrix", {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 1.25, -2, 3, 1}}});
   b.SceneRoots({parent});
   const Scene s = LoadGltf(b.WriteGltf(dir + "/hierarchy.gltf"));
   ASSERT_EQ(s.instances.size(), 1u);
@@ -270,14 +273,17 @@ TEST(LoaderGltf, SharedMeshIsOneMeshWithTwoInstances) {
 TEST(LoaderGltf, CamerasOnTransformedNodes) {
   const std::string dir = test::ScratchDir("loader_gltf_cameras");
   GltfBuilder b;
-  b.Mesh({{{"attributes", {{"POSITION", b.Vec3(kQuad)}}}, {"indices", b.Indices(std::vector<std::uint8_t>{0, 1, 2}, kUByte)}}});
-  b.Doc()["cameras"] = {{{"type", "perspective"}, {"name", "persp"},
-                         {"perspective", {{"yfov", 0.7}, {"aspectRatio", 1.5}, {"znear", 0.1}}}},
-                        {{"type", "orthographic"},
-                         {"orthographic", {{"xmag", 3.0}, {"ymag", 1.5}, {"znear", 0.1}, {"zfar", 100.0}}}}};
+  b.Mesh({{{"attributes", {{"POSITION", b.Vec3(kQuad)}}},
+           {"indices", b.Indices(std::vector<std::uint8_t>{0, 1, 2}, kUByte)}}});
+  b.Doc()["cameras"] = {
+      {{"type", "perspective"},
+       {"name", "persp"},
+       {"perspective", {{"yfov", 0.7}, {"aspectRatio", 1.5}, {"znear", 0.1}}}},
+      {{"type", "orthographic"}, {"orthographic", {{"xmag", 3.0}, {"ymag", 1.5}, {"znear", 0.1}, {"zfar", 100.0}}}}};
   const double h = std::sqrt(0.5);
   // Rotation 90 deg about +y maps the view direction -z to -x; the scale of 2 must not leak in.
-  const int cam0 = b.Node({{"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, h, 0, h}}, {"scale", {2, 2, 2}}});
+  const int cam0 =
+      b.Node({{"camera", 0}, {"translation", {1, 2, 3}}, {"rotation", {0, h, 0, h}}, {"scale", {2, 2, 2}}});
   const int cam1 = b.Node({{"camera", 1}, {"translation", {0, 0, 4}}});
   const int root = b.Node({{"children", {cam0, cam1}}, {"translation", {10, 0, 0}}});
   b.SceneRoots({b.Node({{"mesh", 0}}), root});
@@ -339,13 +345,16 @@ GltfBuilder MaskModel(const std::string& png, bool embed) {
   const int uv1 = b.Accessor(b.View(std::vector<std::uint16_t>{0, 0, 65535, 0, 65535, 32768, 0, 65535}), kUShort,
                              "VEC2", 4, 0, true);
   const int idx = b.Indices(std::vector<std::uint8_t>{0, 1, 2, 0, 2, 3}, kUByte);
-  b.Mesh({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}}, {"indices", idx}, {"material", 0}},
+  b.Mesh({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}},
+           {"indices", idx},
+           {"material", 0}},
           {{"attributes", {{"POSITION", pos}}}, {"indices", idx}}});
-  b.Doc()["materials"] = {{{"name", "leaves"},
-                           {"alphaMode", "MASK"},
-                           {"alphaCutoff", 0.3},
-                           {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.8}},
-                                                     {"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}}};
+  b.Doc()["materials"] = {
+      {{"name", "leaves"},
+       {"alphaMode", "MASK"},
+       {"alphaCutoff", 0.3},
+       {"pbrMetallicRoughness",
+        {{"baseColorFactor", {1, 1, 1, 0.8}}, {"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}}};
   b.Doc()["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
   b.Doc()["textures"] = {{{"sampler", 0}, {"source", 0}}};
   if (embed) {
@@ -459,9 +468,8 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
   }
   {
     GltfBuilder b = base();
-    b.Doc()["accessors"][0]["sparse"] = {{"count", 1},
-                                         {"indices", {{"bufferView", 0}, {"componentType", kUByte}}},
-                                         {"values", {{"bufferView", 0}}}};
+    b.Doc()["accessors"][0]["sparse"] = {
+        {"count", 1}, {"indices", {{"bufferView", 0}, {"componentType", kUByte}}}, {"values", {{"bufferView", 0}}}};
     ExpectRefused(b.WriteGltf(dir + "/sparse.gltf"), "sparse accessors are not supported");
   }
   {
@@ -555,7 +563,7 @@ TEST(LoaderGltf, RealTwoCylinderEngine) {
   const std::string path = test::SharedScenes() + "/2cylinder-engine/2CylinderEngine.glb";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
   const Scene s = LoadGltf(path);
-  EXPECT_EQ(s.TriangleCount(), 121496u);  // ../shared/scenes/README.md
+  EXPECT_EQ(s.TriangleCount(), 121496u);           // ../shared/scenes/README.md
   EXPECT_LT(s.meshes.size(), s.instances.size());  // instancing is kept
   EXPECT_FALSE(s.HasAlphaMasks());
   for (const Mesh& m : s.meshes)

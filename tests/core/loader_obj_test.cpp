@@ -1,14 +1,14 @@
 // OBJ/MTL loader and alpha-texture tests: files written by the tests (map_d RGBA mask, vertex
 // compaction, material split, refusals), and the real Crytek Sponza and Stanford bunny.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <OpenImageIO/imageio.h>
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
