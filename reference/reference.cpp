@@ -185,10 +185,22 @@ Estimate Estimate_(const double* sums, int k, std::int64_t perReplicate) {
 
 std::int64_t RoundUp(std::int64_t v, std::int64_t m) { return (v + m - 1) / m * m; }
 
+// Adaptive stopping claims "this pixel's standard error is <= target" only when the one-sided 99%
+// upper confidence bound of its standard error is: with K normal replicate means, (K-1) s^2/sigma^2
+// is chi-square with K-1 degrees of freedom, so sigma <= s sqrt((K-1)/chi2_{K-1}(0.01)) with 99%
+// confidence. The quantile uses Wilson & Hilferty's cube-root normal approximation (1931; within
+// ~3% of the exact quantile for K-1 >= 3), z_0.01 = -2.3263.
+double StderrConfidenceFactor(int k) {
+  const double nu = k - 1;
+  const double a = 2.0 / (9.0 * nu);
+  const double q = nu * std::pow(std::max(1e-3, 1.0 - a - 2.3263478740408408 * std::sqrt(a)), 3.0);
+  return std::sqrt(nu / q);
+}
+
 // One round for one pixel: the next batch, then the stopping rule. Shared by the image and the
 // single-pixel path so both give identical values.
 std::int64_t AdvancePixel(const Sampler& sampler, const ReferenceSettings& s, std::int64_t sppCap,
-                          std::int64_t minSpp, const PrimaryHit& hit, std::uint64_t pixelIndex, PixelState& st,
+                          std::int64_t minSpp, double confidence, const PrimaryHit& hit, std::uint64_t pixelIndex, PixelState& st,
                           double* sums) {
   const int k = s.replicates;
   const std::int64_t have = st.perReplicate * k;
@@ -196,7 +208,7 @@ std::int64_t AdvancePixel(const Sampler& sampler, const ReferenceSettings& s, st
   const std::int64_t rays = sampler.Run(hit, pixelIndex, st.perReplicate, add, sums);
   st.perReplicate += add;
   const std::int64_t n = st.perReplicate * k;
-  if (s.stderrTarget > 0.0 && n >= minSpp && Estimate_(sums, k, st.perReplicate).stdError <= s.stderrTarget) {
+  if (s.stderrTarget > 0.0 && n >= minSpp && confidence * Estimate_(sums, k, st.perReplicate).stdError <= s.stderrTarget) {
     st.done = true;
     st.converged = true;
   }
@@ -246,6 +258,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   const int k = settings.replicates;
   const std::int64_t sppCap = RoundUp(settings.spp, k);
   const std::int64_t minSpp = settings.EffectiveMinSpp();
+  const double confidence = StderrConfidenceFactor(k);
   const Sampler sampler(impl, settings);
   const int w = hits.width, h = hits.height;
   const std::size_t count = hits.hits.size();
@@ -272,7 +285,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
       std::int64_t rays = 0;
       for (std::int64_t a = b; a < e; ++a) {
         const auto i = std::size_t(active[std::size_t(a)]);
-        rays += AdvancePixel(sampler, settings, sppCap, minSpp, hits.hits[i], std::uint64_t(i), state[i],
+        rays += AdvancePixel(sampler, settings, sppCap, minSpp, confidence, hits.hits[i], std::uint64_t(i), state[i],
                              &sums[i * std::size_t(k)]);
       }
       chunkRays[std::size_t(b / kPixelGrain)] = rays;
@@ -310,7 +323,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     seSum += e.stdError;
     sppSum += double(n);
     st.maxStderr = std::max(st.maxStderr, e.stdError);
-    if (settings.stderrTarget > 0.0 && e.stdError <= settings.stderrTarget) ++st.pixelsConverged;
+    if (state[i].converged) ++st.pixelsConverged;
   }
   const std::int64_t lit = st.pixels - st.skyPixels;
   if (lit > 0) {
@@ -341,7 +354,8 @@ PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hi
   PixelState st;
   DenormalsFlushed ftz;
   while (!st.done)
-    out.raysTraced += AdvancePixel(sampler, settings, RoundUp(settings.spp, k), settings.EffectiveMinSpp(), hit,
+    out.raysTraced += AdvancePixel(sampler, settings, RoundUp(settings.spp, k), settings.EffectiveMinSpp(),
+                                   StderrConfidenceFactor(k), hit,
                                    std::uint64_t(i), st, sums.data());
   scene.GetImpl().ThrowIfDeviceError("tracing AO rays");
   const Estimate e = Estimate_(sums.data(), k, st.perReplicate);

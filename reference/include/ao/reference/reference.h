@@ -30,8 +30,9 @@ struct ReferenceSettings {
   AoDefinition definition;          // default: uniform, R = inf, no falloff, no bias, geometric normals
   std::int64_t spp = 1024;          // samples per pixel, [replicates, 2^31); the fixed count, or the cap
                                     // when adaptive; rounded up to a multiple of `replicates`
-  double stderrTarget = 0.0;        // default 0 = off (fixed spp); > 0: adaptive, a pixel stops once
-                                    // its standard error <= this (accessibility units)
+  double stderrTarget = 0.0;        // default 0 = off (fixed spp); > 0: adaptive, a pixel stops (and
+                                    // claims convergence) once the 99% upper confidence bound of its
+                                    // standard error <= this (accessibility units); see reference.cpp
   double timeBudgetS = 0.0;         // default 0 = none; > 0 seconds: no new round starts after it
                                     // (the only setting that makes results depend on the machine)
   std::uint64_t seed = 1;           // any value; results are a pure function of (inputs, seed)
@@ -55,7 +56,7 @@ struct ReferenceStats {
   double raysPerSecond = 0.0;
   std::int64_t pixels = 0;          // width * height
   std::int64_t skyPixels = 0;       // A = 1, stderr 0, spp 0
-  std::int64_t pixelsConverged = 0; // non-sky pixels whose stderr <= target (adaptive), else 0
+  std::int64_t pixelsConverged = 0; // non-sky pixels that stopped by the target (adaptive), else 0
   double meanStderr = 0.0;          // over non-sky pixels
   double maxStderr = 0.0;
   double meanSpp = 0.0;             // over non-sky pixels
