@@ -21,5 +21,6 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddReportCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCheckCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 
 }  // namespace ao::cli

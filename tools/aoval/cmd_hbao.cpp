@@ -1,0 +1,202 @@
+// `aoval hbao GBUFFER.exr --out hbao.exr`: CPU HBAO (hbao_cpu) on a G-buffer EXR, every parameter
+// an option; defaults < the manifest's "ao" and "hbao" sections (--manifest) < the command line.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "ao/core/exr_io.h"
+#include "ao/core/gbuffer.h"
+#include "ao/core/manifest.h"
+#include "ao/core/parallel.h"
+#include "ao/core/run_record.h"
+#include "ao/hbao/hbao.h"
+#include "commands.h"
+
+namespace ao::cli {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct HbaoArgs {
+  std::string gbuffer, out, manifest;
+  int directions = 0, steps = 0, blurRadius = 0, repeat = 1;
+  double radius = 0, maxRadiusPx = 0, angleBiasDeg = 0, blurSharpness = 0;
+  std::string falloff, resolution, normals, tangent, pattern, offscreen, simd = "auto", implementation = "simd";
+  std::uint64_t seed = 1;
+};
+
+struct Stat {
+  double median = 0, min = 0, max = 0;
+};
+Stat Summarise(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
+}
+nlohmann::json ToJson(const Stat& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
+
+}  // namespace
+
+void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
+  auto a = std::make_shared<HbaoArgs>();
+  CLI::App* sub = app.add_subcommand("hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008) on a G-buffer EXR");
+  sub->add_option("GBUFFER", a->gbuffer, "G-buffer EXR (from `aoval gbuffer` or your engine)")->required();
+  sub->add_option("--out", a->out, "Output AO EXR (channel Y = accessibility)")->required();
+  sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and \"hbao\" sections");
+  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd (default 6)")->check(CLI::Range(1, 256));
+  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns (default 6)")->check(CLI::Range(1, 1024));
+  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius R in world units, or inf (default: manifest ao radius, else 1)");
+  auto* oMaxPx = sub->add_option("--max-radius-px", a->maxRadiusPx, "Maximum projected radius in AO pixels (default 64)");
+  auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90) (default 0)");
+  auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (default quadratic)");
+  auto* oRes = sub->add_option("--resolution", a->resolution, "AO resolution: full | half (default half)");
+  auto* oBlurR = sub->add_option("--blur-radius", a->blurRadius, "Blur radius in pixels, 0 = off (default 7: 15x15)");
+  auto* oBlurS = sub->add_option("--blur-sharpness", a->blurSharpness, "Blur depth sharpness (default 16)");
+  auto* oNormals = sub->add_option("--normals", a->normals, "gbuffer | reconstruct (for --tangent normal; default gbuffer)");
+  auto* oTangent = sub->add_option("--tangent", a->tangent, "gradient | normal (default gradient)");
+  auto* oPattern = sub->add_option("--pattern", a->pattern, "Rotation/jitter pattern: none | NxN (default 4x4)");
+  auto* oOff = sub->add_option("--offscreen", a->offscreen, "clamp | unoccluded (default clamp)");
+  sub->add_option("--simd", a->simd, "auto | scalar | sse4 | avx2 | avx3 (default auto)");
+  sub->add_option("--implementation", a->implementation, "simd | scalar-twin (the plain C++ twin; default simd)");
+  sub->add_option("--seed", a->seed, "Seed of the rotation/jitter pattern (default 1)");
+  sub->add_option("--repeat", a->repeat, "Timed runs after one warm-up run when > 1 (median and spread in the JSON)")
+      ->check(CLI::Range(1, 1000));
+  sub->callback([a, &global, &run, oDirections, oSteps, oRadius, oMaxPx, oBias, oFalloff, oRes, oBlurR, oBlurS,
+                 oNormals, oTangent, oPattern, oOff] {
+    run = [=, &global] {
+      HbaoSettings s;
+      // Manifest defaults first ("ao" supplies radius, falloff and bias unless "hbao" overrides).
+      if (!a->manifest.empty()) {
+        const Manifest m = LoadManifest(a->manifest);
+        if (m.ao.radius) s.radiusWorld = *m.ao.radius;
+        if (m.ao.falloff) s.falloff = Falloff::Parse(*m.ao.falloff);
+        if (m.ao.angleBiasDeg) s.angleBiasRad = *m.ao.angleBiasDeg * kPi / 180.0;
+        const HbaoSpec& h = m.hbao;
+        if (h.directions) s.directions = *h.directions;
+        if (h.steps) s.steps = *h.steps;
+        if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
+        if (h.blurRadius) s.blurRadius = *h.blurRadius;
+        if (h.blurSharpness) s.blurSharpness = *h.blurSharpness;
+        if (h.maxRadiusPx) s.maxRadiusPx = *h.maxRadiusPx;
+        if (h.angleBiasDeg) s.angleBiasRad = *h.angleBiasDeg * kPi / 180.0;
+        if (h.falloff) s.falloff = Falloff::Parse(*h.falloff);
+        if (h.radius) s.radiusWorld = *h.radius;
+        if (h.normals) s.normals = ParseHbaoNormals(*h.normals);
+        if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
+        if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
+        if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+      }
+      if (oDirections->count()) s.directions = a->directions;
+      if (oSteps->count()) s.steps = a->steps;
+      if (oRadius->count()) s.radiusWorld = a->radius;
+      if (oMaxPx->count()) s.maxRadiusPx = a->maxRadiusPx;
+      if (oBias->count()) s.angleBiasRad = a->angleBiasDeg * kPi / 180.0;
+      if (oFalloff->count()) s.falloff = Falloff::Parse(a->falloff);
+      if (oRes->count()) s.resolution = ParseHbaoResolution(a->resolution);
+      if (oBlurR->count()) s.blurRadius = a->blurRadius;
+      if (oBlurS->count()) s.blurSharpness = a->blurSharpness;
+      if (oNormals->count()) s.normals = ParseHbaoNormals(a->normals);
+      if (oTangent->count()) s.tangent = ParseHbaoTangent(a->tangent);
+      if (oPattern->count()) s.patternSize = ParseHbaoPattern(a->pattern);
+      if (oOff->count()) s.offscreen = ParseHbaoOffscreen(a->offscreen);
+      s.patternSeed = a->seed;
+      if (a->implementation == "scalar-twin") s.implementation = HbaoImplementation::kScalarTwin;
+      else if (a->implementation != "simd")
+        throw Error(fmt::format("--implementation '{}' is not one of simd, scalar-twin", a->implementation));
+      s.Validate();
+      SelectSimdTarget(a->simd);
+
+      const double t0 = NowMs();
+      const GBuffer g = ReadGBuffer(a->gbuffer);
+      const double tRead = NowMs();
+      HbaoResult r = RunHbao(g, s);
+      std::vector<double> prep{r.timings.prepareMs}, ao{r.timings.aoMs}, up{r.timings.upsampleMs},
+          blur{r.timings.blurMs}, total{r.timings.totalMs};
+      if (a->repeat > 1) {  // the first run was the warm-up
+        prep.clear(), ao.clear(), up.clear(), blur.clear(), total.clear();
+        for (int i = 0; i < a->repeat; ++i) {
+          r = RunHbao(g, s);
+          prep.push_back(r.timings.prepareMs);
+          ao.push_back(r.timings.aoMs);
+          up.push_back(r.timings.upsampleMs);
+          blur.push_back(r.timings.blurMs);
+          total.push_back(r.timings.totalMs);
+        }
+      }
+      AoImage image;
+      image.accessibility = r.accessibility;
+      image.attributes["producer"] = "hbao";
+      image.attributes["simd_target"] = r.target;
+      image.attributes["settings"] =
+          fmt::format("directions={} steps={} radius={} max_radius_px={} angle_bias_deg={} falloff={} resolution={} "
+                      "blur_radius={} blur_sharpness={} normals={} tangent={} pattern={} offscreen={} seed={}",
+                      s.directions, s.steps, s.radiusWorld, s.maxRadiusPx, s.angleBiasRad * 180.0 / kPi,
+                      s.falloff.Name(), Name(s.resolution), s.blurRadius, s.blurSharpness, Name(s.normals),
+                      Name(s.tangent), s.patternSize, Name(s.offscreen), s.patternSeed);
+      const double tWriteStart = NowMs();
+      WriteAoExr(a->out, image);
+      const double tWrite = NowMs();
+
+      double sum = 0.0, mn = 1.0, mx = 0.0;
+      for (float v : r.accessibility.data) {
+        sum += v;
+        mn = std::min(mn, double(v));
+        mx = std::max(mx, double(v));
+      }
+      const double mean = r.accessibility.data.empty() ? 1.0 : sum / double(r.accessibility.data.size());
+      const Stat aoStat = Summarise(ao);
+      if (!global.jsonPath.empty()) {
+        nlohmann::json rec = NewRunRecord("hbao");
+        rec["gbuffer"] = a->gbuffer;
+        rec["out"] = a->out;
+        if (!a->manifest.empty()) rec["manifest"] = a->manifest;
+        rec["threads"] = global.threads > 0 ? global.threads : DefaultThreadCount();
+        rec["simd_target"] = r.target;
+        rec["simd_requested"] = a->simd;
+        rec["seed"] = s.patternSeed;
+        rec["settings"] = {{"directions", s.directions},
+                           {"steps", s.steps},
+                           {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
+                           {"max_radius_px", s.maxRadiusPx},
+                           {"angle_bias_deg", s.angleBiasRad * 180.0 / kPi},
+                           {"falloff", s.falloff.Name()},
+                           {"resolution", Name(s.resolution)},
+                           {"blur_radius", s.blurRadius},
+                           {"blur_sharpness", s.blurSharpness},
+                           {"normals", Name(s.normals)},
+                           {"tangent", Name(s.tangent)},
+                           {"pattern", s.patternSize == 0 ? std::string("none")
+                                                          : fmt::format("{}x{}", s.patternSize, s.patternSize)},
+                           {"offscreen", Name(s.offscreen)},
+                           {"implementation", a->implementation}};
+        rec["resolution"] = {g.Width(), g.Height()};
+        rec["ao_resolution"] = {r.rawAccessibility.width, r.rawAccessibility.height};
+        rec["results"] = {{"mean_accessibility", mean},
+                          {"min_accessibility", mn},
+                          {"max_accessibility", mx},
+                          {"samples", r.samples},
+                          {"ns_per_sample", r.samples > 0 ? aoStat.median * 1e6 / double(r.samples) : 0.0}};
+        rec["timings_ms"] = {{"runs", int(ao.size())},
+                             {"warmup_excluded", a->repeat > 1},
+                             {"read", tRead - t0},
+                             {"prepare", ToJson(Summarise(prep))},
+                             {"ao", ToJson(aoStat)},
+                             {"upsample", ToJson(Summarise(up))},
+                             {"blur", ToJson(Summarise(blur))},
+                             {"total", ToJson(Summarise(total))},
+                             {"write", tWrite - tWriteStart}};
+        WriteJson(global.jsonPath, rec);
+      }
+      fmt::print("wrote {} ({}x{}, AO at {}x{}, {} target, mean A {:.4f}, AO {:.2f} ms, total {:.2f} ms)\n", a->out,
+                 g.Width(), g.Height(), r.rawAccessibility.width, r.rawAccessibility.height, r.target, mean,
+                 aoStat.median, Summarise(total).median);
+      return 0;
+    };
+  });
+}
+
+}  // namespace ao::cli
