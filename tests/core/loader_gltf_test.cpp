@@ -337,8 +337,10 @@ std::vector<std::uint8_t> ReadBytes(const std::string& path) {
 }
 
 // Builds a model with a MASK material (texture on TEXCOORD_1, clamp sampler, cutoff 0.3, factor
-// alpha 0.8) and a primitive with no material; `embed` puts the PNG in a buffer view.
-GltfBuilder MaskModel(const std::string& png, bool embed) {
+// alpha 0.8) and a primitive with no material; the PNG is referenced, in a buffer view or a data URI.
+enum class ImageSource { kFile, kBufferView, kDataUri };
+
+GltfBuilder MaskModel(const std::string& png, ImageSource source) {
   GltfBuilder b;
   const int pos = b.Vec3(kQuad);
   const int uv0 = b.Vec2({0, 0, 0, 0, 0, 0, 0, 0});
@@ -357,9 +359,11 @@ GltfBuilder MaskModel(const std::string& png, bool embed) {
         {{"baseColorFactor", {1, 1, 1, 0.8}}, {"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}}};
   b.Doc()["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
   b.Doc()["textures"] = {{{"sampler", 0}, {"source", 0}}};
-  if (embed) {
+  if (source == ImageSource::kBufferView) {
     const int view = b.View(ReadBytes(png));
     b.Doc()["images"] = {{{"bufferView", view}, {"mimeType", "image/png"}}};
+  } else if (source == ImageSource::kDataUri) {
+    b.Doc()["images"] = {{{"uri", "data:image/png;base64," + Base64(ReadBytes(png))}}};
   } else {
     b.Doc()["images"] = {{{"uri", std::filesystem::path(png).filename().string()}}};
   }
@@ -404,17 +408,26 @@ void CheckMaskScene(const Scene& s, const std::vector<float>& alpha) {
 TEST(LoaderGltf, MaskMaterialWithExternalPng) {
   const std::string dir = test::ScratchDir("loader_gltf_mask_file");
   const std::vector<float> alpha = WriteMaskPng(dir + "/mask.png");
-  GltfBuilder b = MaskModel(dir + "/mask.png", false);
+  GltfBuilder b = MaskModel(dir + "/mask.png", ImageSource::kFile);
   CheckMaskScene(LoadGltf(b.WriteGltf(dir + "/mask.gltf")), alpha);
 }
 
 TEST(LoaderGltf, MaskMaterialWithPngInGlbBufferView) {
   const std::string dir = test::ScratchDir("loader_gltf_mask_glb");
   const std::vector<float> alpha = WriteMaskPng(dir + "/mask.png");
-  GltfBuilder b = MaskModel(dir + "/mask.png", true);
+  GltfBuilder b = MaskModel(dir + "/mask.png", ImageSource::kBufferView);
   const std::string glb = b.WriteGlb(dir + "/mask.glb");
   std::filesystem::remove(dir + "/mask.png");  // must not be needed
   CheckMaskScene(LoadGltf(glb), alpha);
+}
+
+TEST(LoaderGltf, MaskMaterialWithPngDataUri) {
+  const std::string dir = test::ScratchDir("loader_gltf_mask_uri");
+  const std::vector<float> alpha = WriteMaskPng(dir + "/mask.png");
+  GltfBuilder b = MaskModel(dir + "/mask.png", ImageSource::kDataUri);
+  const std::string gltf = b.WriteGltf(dir + "/mask.gltf");
+  std::filesystem::remove(dir + "/mask.png");  // must not be needed
+  CheckMaskScene(LoadGltf(gltf), alpha);
 }
 
 TEST(LoaderGltf, DoubleSidedAndOpaqueMaterialsNeedNoTexture) {
@@ -505,13 +518,13 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
     ExpectRefused(b.WriteGlb(dir + "/nan.glb"), "meshes[0].primitives[0]: POSITION[1]");
   }
   {
-    GltfBuilder b = MaskModel(dir + "/absent.png", false);
+    GltfBuilder b = MaskModel(dir + "/absent.png", ImageSource::kFile);
     ExpectRefused(b.WriteGltf(dir + "/mask_missing.gltf"), "images[0]: image 'absent.png' is missing");
   }
   {
     const std::string png = dir + "/m.png";
     WriteMaskPng(png);
-    GltfBuilder b = MaskModel(png, false);
+    GltfBuilder b = MaskModel(png, ImageSource::kFile);
     b.Doc()["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 2;
     ExpectRefused(b.WriteGltf(dir + "/mask_set.gltf"), "masks with TEXCOORD_2, which the primitive lacks");
   }
