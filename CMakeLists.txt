@@ -13,6 +13,7 @@ endif()
 option(AO_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
 option(AO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AO_BUILD_TESTS "Build tests and benchmarks" ON)
+option(AO_FUZZ "Build only the core and the libFuzzer harnesses (clang; the fuzz preset)" OFF)
 set(AO_SHARED_SCENES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder of the real models (../shared/scenes beside the checkout)")
 
@@ -29,7 +30,7 @@ find_package(fmt REQUIRED)
 
 # Flags live on interface targets, never in CMAKE_CXX_FLAGS (STYLE.md).
 add_library(ao_warnings INTERFACE)
-target_compile_options(ao_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+target_compile_options(ao_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>
                        -Wno-missing-field-initializers $<$<BOOL:${AO_WERROR}>:-Werror>)
 # Exact kernels must be bit-identical to their scalar twins: no fused multiply-add contraction.
 add_library(ao_fp INTERFACE)
@@ -40,10 +41,18 @@ if(AO_SANITIZE)
                          -fno-sanitize-recover=undefined)
   target_link_options(ao_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+if(AO_FUZZ)
+  target_compile_options(ao_sanitize INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(ao_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
 add_library(ao_flags INTERFACE)
 target_link_libraries(ao_flags INTERFACE ao_warnings ao_fp ao_sanitize)
 
 add_subdirectory(src)
+if(AO_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(reference)
 add_subdirectory(hbao_cpu)
 add_subdirectory(tools)

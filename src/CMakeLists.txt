@@ -9,6 +9,7 @@ add_library(ao_core STATIC
   gbuffer.cpp
   gltf_loader.cpp
   manifest.cpp
+  memory.cpp
   obj_loader.cpp
   parallel.cpp
   progress.cpp

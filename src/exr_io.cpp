@@ -4,8 +4,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "ao/core/error.h"
+#include "ao/core/memory.h"
 
 namespace ao {
 
@@ -103,20 +106,90 @@ void WriteExr(const std::string& path, const ChannelImage& image) {
   });
 }
 
+
+namespace {
+
+// Walks the OpenEXR header(s) and refuses attributes whose declared size runs past the end of the
+// file. OpenEXR 3.1 allocates whatever size a header declares before noticing the file is too
+// short, so a corrupt or truncated header could otherwise cost gigabytes before it fails.
+// Files that are not EXR pass through untouched (OpenImageIO reports those).
+void CheckExrHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot open for reading", path));
+  in.seekg(0, std::ios::end);
+  const std::int64_t fileSize = std::int64_t(in.tellg());
+  in.seekg(0);
+  unsigned char magic[8];
+  if (!in.read(reinterpret_cast<char*>(magic), 8)) return;
+  if (!(magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01)) return;
+  const bool longNames = (magic[5] & 0x04) != 0;
+  const bool multiPart = (magic[5] & 0x10) != 0;
+  const std::size_t maxName = longNames ? 255 : 31;
+  auto readString = [&](std::string& out) {
+    out.clear();
+    char c;
+    while (in.get(c)) {
+      if (c == '\0') return true;
+      out.push_back(c);
+      if (out.size() > maxName) throw Error(fmt::format("{}: corrupt EXR header (attribute name too long)", path));
+    }
+    throw Error(fmt::format("{}: truncated EXR header", path));
+  };
+  for (int part = 0; part < 4096; ++part) {
+    std::string name, type;
+    int attributes = 0;
+    while (true) {
+      readString(name);
+      if (name.empty()) break;
+      readString(type);
+      unsigned char sz[4];
+      if (!in.read(reinterpret_cast<char*>(sz), 4)) throw Error(fmt::format("{}: truncated EXR header", path));
+      const std::int64_t size = std::int64_t(std::int32_t(std::uint32_t(sz[0]) | std::uint32_t(sz[1]) << 8 |
+                                                          std::uint32_t(sz[2]) << 16 | std::uint32_t(sz[3]) << 24));
+      const std::int64_t here = std::int64_t(in.tellg());
+      if (size < 0 || size > fileSize - here)
+        throw Error(fmt::format("{}: corrupt or truncated EXR header (attribute '{}' claims {} bytes, {} remain)", path,
+                                name, size, fileSize - here));
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        // Refuse absurd windows here: OpenEXR sizes its line buffers from them on open.
+        unsigned char b[16];
+        if (!in.read(reinterpret_cast<char*>(b), 16)) throw Error(fmt::format("{}: truncated EXR header", path));
+        auto i32 = [&](int o) {
+          return std::int64_t(std::int32_t(std::uint32_t(b[o]) | std::uint32_t(b[o + 1]) << 8 |
+                                           std::uint32_t(b[o + 2]) << 16 | std::uint32_t(b[o + 3]) << 24));
+        };
+        const std::int64_t w = i32(8) - i32(0) + 1, h = i32(12) - i32(4) + 1;
+        if (w < 1 || h < 1 || w > 65536 || h > 65536)
+          throw Error(fmt::format("{}: EXR data window {}x{} is empty or absurd", path, w, h));
+        CheckMemory(2.0 * double(w) * double(h) * 4.0, fmt::format("{} ({}x{})", path, w, h));
+      } else {
+        in.seekg(size, std::ios::cur);
+      }
+      ++attributes;
+    }
+    if (!multiPart || attributes == 0) return;
+  }
+}
+
+}  // namespace
+
 ChannelImage ReadExr(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw Error(fmt::format("{}: no such file", path));
+  CheckExrHeader(path);
+  // OpenImageIO refuses oversized headers itself before OpenEXR allocates for them.
+  OIIO::attribute("limits:imagesize_MB", int(std::min(MemoryLimitBytes() / 1048576.0, 1e9)));
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw Error(fmt::format("{}: not a readable image: {}", path, OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1)
     throw Error(fmt::format("{}: empty image ({}x{}, {} channels)", path, spec.width, spec.height, spec.nchannels));
-  // 65536 px a side and 64 channels bound the allocation at 1 TiB in theory; refuse anything over
-  // 4 GiB of floats before allocating, which is far beyond any G-buffer this tool needs.
-  const double bytes = double(spec.width) * double(spec.height) * double(spec.nchannels) * 4.0;
-  if (spec.width > 65536 || spec.height > 65536 || spec.nchannels > 64 || bytes > 4.0 * 1024 * 1024 * 1024)
+  // Twice the floats: the interleaved read buffer plus the planes it is split into.
+  const double bytes = 2.0 * double(spec.width) * double(spec.height) * double(spec.nchannels) * 4.0;
+  if (spec.width > 65536 || spec.height > 65536 || spec.nchannels > 64)
     throw Error(fmt::format("{}: absurd image size {}x{} with {} channels", path, spec.width, spec.height,
                             spec.nchannels));
+  CheckMemory(bytes, fmt::format("{} ({}x{}, {} channels)", path, spec.width, spec.height, spec.nchannels));
   if (spec.depth > 1 || spec.deep) throw Error(fmt::format("{}: volume or deep images are not supported", path));
   ChannelImage image;
   image.width = spec.width;
