@@ -2,6 +2,7 @@
 add_executable(aoval
   main.cpp
   cmd_gbuffer.cpp
+  cmd_reference.cpp
   cmd_scenes.cpp
   cmd_compare.cpp
   cmd_report.cpp

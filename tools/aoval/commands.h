@@ -18,6 +18,7 @@ using RunFn = std::function<int()>;
 
 void AddScenesCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddReportCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCheckCommand(CLI::App& app, GlobalOptions& global, RunFn& run);

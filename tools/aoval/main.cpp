@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   ao::cli::RunFn run;
   ao::cli::AddScenesCommand(app, global, run);
   ao::cli::AddGbufferCommand(app, global, run);
+  ao::cli::AddReferenceCommand(app, global, run);
   ao::cli::AddCompareCommand(app, global, run);
   ao::cli::AddReportCommand(app, global, run);
   ao::cli::AddCheckCommand(app, global, run);

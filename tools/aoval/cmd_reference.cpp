@@ -1,0 +1,258 @@
+// `aoval reference SCENE --out ref.exr`: the ray-traced AO ground truth (Y, stderr, spp) with its
+// JSON record; `--debug-pixel x,y` recomputes one pixel and prints its estimate and error.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "ao/core/error.h"
+#include "ao/core/exr_io.h"
+#include "ao/core/manifest.h"
+#include "ao/core/parallel.h"
+#include "ao/core/progress.h"
+#include "ao/core/run_record.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+#include "commands.h"
+
+namespace ao::cli {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct ReferenceArgs {
+  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler;
+  double angleBiasDeg = 0.0, spread = 0.8, falloffExponent = 1.0, stderrTarget = 0.0, timeBudgetS = 0.0;
+  std::int64_t spp = 1024, minSpp = 0;
+  std::uint64_t seed = 1;
+  int replicates = 8, batch = 64;
+};
+
+double ParseRadius(const std::string& text) {
+  if (text == "inf") return std::numeric_limits<double>::infinity();
+  char* end = nullptr;
+  const double r = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !(r > 0.0) || !std::isfinite(r))
+    throw Error(fmt::format("--radius '{}' must be a positive number or inf", text));
+  return r;
+}
+
+std::array<int, 2> ParsePixel(const std::string& text) {
+  int x = 0, y = 0;
+  char c = 0;
+  if (std::sscanf(text.c_str(), "%d,%d%c", &x, &y, &c) != 2)
+    throw Error(fmt::format("--debug-pixel '{}' must be x,y", text));
+  return {x, y};
+}
+
+nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
+  return {{"name", name},
+          {"weighting", Name(d.weighting)},
+          {"radius", std::isfinite(d.radiusWorld) ? nlohmann::json(d.radiusWorld) : nlohmann::json("inf")},
+          {"falloff", d.falloff.Name()},
+          {"angle_bias_deg", d.angleBiasRad * 180.0 / kPi},
+          {"normals", Name(d.normals)},
+          {"cone_half_angle_deg", d.coneHalfAngleRad * 180.0 / kPi},
+          {"describe", d.Describe()}};
+}
+
+}  // namespace
+
+void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
+  auto a = std::make_shared<ReferenceArgs>();
+  CLI::App* sub = app.add_subcommand("reference", "Ray-trace the AO ground truth of SCENE (EXR channels Y, stderr, spp)");
+  sub->add_option("SCENE", a->scene, "Manifest (.json), model (.gltf/.glb/.obj) or builtin:NAME?k=v")->required();
+  auto* oOut = sub->add_option("--out", a->out, "Output EXR (Y = accessibility, stderr, spp)");
+  sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
+  auto* oDef = sub->add_option("--definition", a->definition,
+                               "hbao | cosine | mentalray | custom (default: manifest ao.definition, else hbao)");
+  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius R in world units, or inf (default: manifest, else the scene's)");
+  auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (overrides the definition)");
+  auto* oWeighting = sub->add_option("--weighting", a->weighting, "uniform | cosine (overrides the definition)");
+  auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90)");
+  auto* oNormals = sub->add_option("--normals", a->normals, "geometric | shading (default geometric)");
+  auto* oSpread = sub->add_option("--spread", a->spread, "mentalray: spread in (0, 1] (default 0.8)");
+  auto* oExp = sub->add_option("--falloff-exponent", a->falloffExponent, "mentalray: falloff exponent p > 0 (default 1)");
+  auto* oSpp = sub->add_option("--spp", a->spp, "Samples per pixel: the count, or the cap when adaptive (default 1024)");
+  auto* oTarget = sub->add_option("--stderr-target", a->stderrTarget, "Adaptive: per-pixel standard-error target (0 = off)");
+  auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds; no new round starts after it (0 = none)");
+  auto* oSeed = sub->add_option("--seed", a->seed, "Seed of the Owen scrambles (default 1)");
+  sub->add_option("--replicates", a->replicates, "Independent scrambles per pixel for the error bars (default 8)");
+  sub->add_option("--batch", a->batch, "Samples per pixel per adaptive round, a multiple of --replicates (default 64)");
+  sub->add_option("--min-spp", a->minSpp, "Adaptive minimum samples per pixel (default: derived from the target)");
+  sub->add_option("--sampler", a->sampler, "owen-sobol | independent (default owen-sobol)");
+  sub->add_option("--debug-pixel", a->debugPixel, "x,y: recompute one pixel and print its estimate and error");
+  sub->callback([a, &global, &run, oOut, oDef, oRadius, oFalloff, oWeighting, oBias, oNormals, oSpread, oExp, oSpp,
+                 oTarget, oBudget, oSeed] {
+    run = [=, &global] {
+      if (a->debugPixel.empty() && !oOut->count()) throw Error("reference: --out FILE.exr is required (or --debug-pixel x,y)");
+      const double t0 = NowMs();
+      std::optional<std::array<int, 2>> res;
+      if (!a->resolution.empty()) res = ParseResolution(a->resolution);
+      const ResolvedScene resolved = ResolveScene(ManifestFromArgument(a->scene), res);
+      const Manifest& m = resolved.manifest;
+
+      // Definition: preset, then the manifest's "ao" (custom only), then explicit options.
+      const std::string defName = oDef->count() ? a->definition : m.ao.definition.value_or("hbao");
+      double radius = resolved.defaultRadiusWorld;
+      if (defName == "hbao" && m.hbao.radius) radius = *m.hbao.radius;
+      else if (m.ao.radius) radius = *m.ao.radius;
+      if (oRadius->count()) radius = ParseRadius(a->radius);
+      AoDefinition def;
+      if (defName == "hbao") {
+        // The same angle bias the HBAO run uses: hbao.angle_bias_deg, else ao.angle_bias_deg, else
+        // 0 (HbaoSettings' default).
+        double biasDeg = m.hbao.angleBiasDeg.value_or(m.ao.angleBiasDeg.value_or(0.0));
+        def = PresetHbao(radius, biasDeg * kPi / 180.0);
+      } else if (defName == "cosine") {
+        def = PresetCosine(radius);
+      } else if (defName == "mentalray") {
+        const double spread = oSpread->count() ? a->spread : m.ao.spread.value_or(0.8);  // mib_amb_occlusion default
+        const double p = oExp->count() ? a->falloffExponent : m.ao.falloffExponent.value_or(1.0);
+        def = PresetMentalRay(radius, spread, p);
+      } else if (defName == "custom") {
+        def.radiusWorld = radius;
+        if (m.ao.weighting) def.weighting = ParseWeighting(*m.ao.weighting);
+        if (m.ao.falloff) def.falloff = Falloff::Parse(*m.ao.falloff);
+        if (m.ao.angleBiasDeg) def.angleBiasRad = *m.ao.angleBiasDeg * kPi / 180.0;
+      } else {
+        throw Error(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", defName));
+      }
+      if (m.ao.normals) def.normals = ParseNormalSource(*m.ao.normals);
+      bool overridden = false;
+      if (oFalloff->count()) def.falloff = Falloff::Parse(a->falloff), overridden = true;
+      if (oWeighting->count()) def.weighting = ParseWeighting(a->weighting), overridden = true;
+      if (oBias->count()) def.angleBiasRad = a->angleBiasDeg * kPi / 180.0, overridden = defName != "hbao";
+      if (oNormals->count()) def.normals = ParseNormalSource(a->normals);
+      def.Validate();
+
+      ReferenceSettings s;
+      s.definition = def;
+      s.spp = oSpp->count() ? a->spp : m.reference.spp.value_or(1024);
+      s.stderrTarget = oTarget->count() ? a->stderrTarget : m.reference.stderrTarget.value_or(0.0);
+      s.timeBudgetS = oBudget->count() ? a->timeBudgetS : m.reference.timeBudgetS.value_or(0.0);
+      s.seed = oSeed->count() ? a->seed : m.reference.seed.value_or(1);
+      s.replicates = a->replicates;
+      s.batchSpp = a->batch;
+      s.minSpp = a->minSpp;
+      if (a->sampler == "independent") s.sampler = SamplerKind::kIndependent;
+      else if (!a->sampler.empty() && a->sampler != "owen-sobol")
+        throw Error(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
+      s.Validate();
+
+      const double tLoad = NowMs();
+      RayScene rays(resolved.scene, m.effects);
+      EffectsUsed effects = rays.Effects();
+      effects.shadingNormals = def.normals == NormalSource::kShading;
+      const double tBuild = NowMs();
+      const Camera& cam = resolved.camera;
+      const int threads = global.threads > 0 ? global.threads : DefaultThreadCount();
+      const std::string finalName = overridden ? "custom" : defName;
+
+      nlohmann::json rec = NewRunRecord("reference");
+      rec["scene"] = a->scene;
+      rec["source"] = resolved.scene.source;
+      rec["threads"] = threads;
+      rec["resolution"] = {cam.width, cam.height};
+      rec["triangles"] = resolved.scene.TriangleCount();
+      rec["effects"] = effects.ToJson();
+      rec["definition"] = DefinitionJson(finalName, def);
+      rec["settings"] = {{"spp", s.spp},
+                         {"stderr_target", s.stderrTarget},
+                         {"time_budget_s", s.timeBudgetS},
+                         {"seed", s.seed},
+                         {"replicates", s.replicates},
+                         {"batch_spp", s.batchSpp},
+                         {"min_spp", s.EffectiveMinSpp()},
+                         {"sampler", s.sampler == SamplerKind::kOwenSobol ? "owen-sobol" : "independent"},
+                         {"stopping", "99% upper confidence bound of the replicate standard error <= target"}};
+
+      if (!a->debugPixel.empty()) {
+        const auto [x, y] = ParsePixel(a->debugPixel);
+        if (x < 0 || y < 0 || x >= cam.width || y >= cam.height)
+          throw Error(fmt::format("--debug-pixel {},{} is outside the {}x{} image", x, y, cam.width, cam.height));
+        PrimaryHits hits;
+        hits.width = cam.width;
+        hits.height = cam.height;
+        hits.hits.assign(std::size_t(cam.width) * std::size_t(cam.height), PrimaryHit{});
+        const PrimaryHit hit = TracePrimary(rays, cam, x, y);
+        hits.hits[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = hit;
+        const PixelEstimate e = ComputeReferencePixel(rays, hits, x, y, s);
+        fmt::print("pixel ({}, {}) of {}x{}: {}\n", x, y, cam.width, cam.height, def.Describe());
+        if (hit.IsSky()) {
+          fmt::print("  sky: A = 1, stderr 0, spp 0\n");
+        } else {
+          fmt::print("  hit instance {} triangle {} at ({:.9g}, {:.9g}, {:.9g}), normal ({:.6f}, {:.6f}, {:.6f})\n",
+                     hit.instance, hit.primitive, hit.position.x, hit.position.y, hit.position.z,
+                     hit.geometricNormal.x, hit.geometricNormal.y, hit.geometricNormal.z);
+          fmt::print("  A = {:.6f}  stderr {:.6f}  spp {}  rays {}\n", e.accessibility, e.stdError, e.spp, e.raysTraced);
+          std::string reps;
+          for (double r : e.replicateMeans) reps += fmt::format(" {:.6f}", r);
+          fmt::print("  replicate means (A):{}\n", reps);
+        }
+        rec["debug_pixel"] = {{"x", x},
+                              {"y", y},
+                              {"sky", hit.IsSky()},
+                              {"accessibility", e.accessibility},
+                              {"stderr", e.stdError},
+                              {"spp", e.spp},
+                              {"rays", e.raysTraced},
+                              {"replicate_means", e.replicateMeans}};
+        if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
+        return 0;
+      }
+
+      PrimaryHits hits;
+      RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+      const double tPrimary = NowMs();
+      std::int64_t lit = 0;
+      for (const PrimaryHit& h : hits.hits) lit += !h.IsSky();
+      const std::int64_t maxRounds = (s.spp + s.batchSpp - 1) / s.batchSpp;
+      ReferenceResult r;
+      {
+        Progress progress("reference", lit * maxRounds);
+        r = ComputeReference(rays, hits, cam, s, &progress);
+      }
+      const double tRef = NowMs();
+      r.image.attributes["definition_name"] = finalName;
+      r.image.attributes["scene"] = resolved.scene.source;
+      WriteAoExr(a->out, r.image);
+      const double tWrite = NowMs();
+
+      const ReferenceStats& st = r.stats;
+      double meanA = 0.0;
+      for (std::size_t i = 0; i < hits.hits.size(); ++i)
+        if (!hits.hits[i].IsSky()) meanA += r.image.accessibility.data[i];
+      if (lit > 0) meanA /= double(lit);
+      rec["out"] = a->out;
+      rec["results"] = {{"rays_traced", st.raysTraced},
+                        {"rays_per_second", st.raysPerSecond},
+                        {"samples", st.samples},
+                        {"mean_spp", st.meanSpp},
+                        {"pixels", st.pixels},
+                        {"sky_pixels", st.skyPixels},
+                        {"pixels_converged", st.pixelsConverged},
+                        {"mean_stderr", st.meanStderr},
+                        {"max_stderr", st.maxStderr},
+                        {"mean_accessibility", meanA},
+                        {"rounds", st.rounds},
+                        {"time_budget_reached", st.timeBudgetReached}};
+      rec["timings_ms"] = {{"load", tLoad - t0},
+                           {"build_bvh", tBuild - tLoad},
+                           {"primary_rays", tPrimary - tBuild},
+                           {"reference", tRef - tPrimary},
+                           {"write", tWrite - tRef},
+                           {"total", tWrite - t0}};
+      if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
+      fmt::print("wrote {} ({}x{}): mean A {:.4f}, mean stderr {:.5f}, max {:.5f}, {} rays ({:.1f} M rays/s), {} rounds{}\n",
+                 a->out, cam.width, cam.height, meanA, st.meanStderr, st.maxStderr, st.raysTraced,
+                 st.raysPerSecond * 1e-6, st.rounds, st.timeBudgetReached ? " (time budget reached)" : "");
+      return 0;
+    };
+  });
+}
+
+}  // namespace ao::cli
