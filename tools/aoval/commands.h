@@ -22,6 +22,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddReportCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddCheckCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddSweepCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
+void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run);
 
 }  // namespace ao::cli

@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   ao::cli::AddCompareCommand(app, global, run);
   ao::cli::AddReportCommand(app, global, run);
   ao::cli::AddCheckCommand(app, global, run);
+  ao::cli::AddSweepCommand(app, global, run);
   ao::cli::AddHbaoCommand(app, global, run);
+  ao::cli::AddRunCommand(app, global, run);
 
   try {
     app.parse(argc, argv);

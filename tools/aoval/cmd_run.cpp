@@ -1,0 +1,323 @@
+// `aoval run SCENE --out DIR`: the main job. G-buffer -> reference under the `hbao` definition and
+// under `cosine` -> HBAO on the same G-buffer -> comparisons against both (their difference is the
+// definition error) -> report, all in DIR. DIR is assembled under a temporary name beside it and
+// renamed into place at the end, so a failed run leaves no partial results folder.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "ao/core/error.h"
+#include "ao/core/exr_io.h"
+#include "ao/core/manifest.h"
+#include "ao/core/memory.h"
+#include "ao/core/parallel.h"
+#include "ao/core/progress.h"
+#include "ao/core/run_record.h"
+#include "ao/hbao/hbao.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+#include "ao/report/compare.h"
+#include "ao/report/layout.h"
+#include "ao/report/report.h"
+#include "commands.h"
+#include "settings.h"
+
+namespace ao::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string scene, out, resolution, simd = "auto", baseline, radius;
+  std::int64_t spp = 0;
+  double stderrTarget = -1.0, timeBudgetS = -1.0;
+  std::uint64_t seed = 0;
+  int repeats = 5;
+  bool seedSet = false;
+};
+
+std::pair<double, double> MedianSpread(std::vector<double> v) {
+  if (v.empty()) return {0.0, 0.0};
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {median, 0.5 * (v.back() - v.front())};
+}
+
+// Refuses to replace a folder that is not an earlier aoval results folder.
+void CheckReplaceable(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) throw Error(fmt::format("{}: exists and is not a folder", dir.string()));
+  if (fs::is_empty(dir, ec)) return;
+  if (!fs::exists(dir / report::kRunRecordFile, ec))
+    throw Error(fmt::format("{}: exists, is not empty and holds no {}; refusing to replace it", dir.string(),
+                            report::kRunRecordFile));
+}
+
+struct RefRun {
+  std::string name;  // definition name
+  AoDefinition definition;
+  ReferenceSettings settings;
+  ReferenceResult result;
+  double timeMs = 0.0;
+};
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "The main job: G-buffer, references (hbao and cosine definitions), HBAO, comparisons and report in DIR");
+  sub->add_option("SCENE", a->scene, "Manifest (.json), model (.gltf/.glb/.obj) or builtin:NAME?k=v")->required();
+  sub->add_option("--out", a->out, "Results folder (created; an earlier aoval results folder is replaced)")->required();
+  sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
+  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius for both sides, world units or inf (overrides the manifest)");
+  auto* oSpp = sub->add_option("--spp", a->spp, "Reference samples per pixel (cap when adaptive; default: manifest, else 1024)");
+  auto* oTarget = sub->add_option("--stderr-target", a->stderrTarget, "Reference per-pixel standard-error target (0 = fixed spp)");
+  auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds per reference definition (0 = none)");
+  auto* oSeed = sub->add_option("--seed", a->seed, "Reference seed (default: manifest, else 1)");
+  sub->add_option("--simd", a->simd, "HBAO SIMD target: auto | scalar | sse4 | avx2 | avx3");
+  sub->add_option("--repeats", a->repeats, "Timed HBAO runs after one warm-up (median and spread recorded)")
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--baseline", a->baseline, "Baseline JSON: adds the regression gate (exit 3 on a regression)")
+      ->check(CLI::ExistingFile);
+  sub->callback([a, &global, &run, oRadius, oSpp, oTarget, oBudget, oSeed] {
+    run = [=, &global]() -> int {
+      const double t0 = NowMs();
+      std::optional<std::array<int, 2>> res;
+      if (!a->resolution.empty()) res = ParseResolution(a->resolution);
+      ResolvedScene scene = ResolveScene(ManifestFromArgument(a->scene), res);
+      Manifest& m = scene.manifest;
+      if (oRadius->count()) {
+        const double r = ParseRadiusText(a->radius, "--radius");
+        m.ao.radius = r;
+        m.hbao.radius = r;
+      }
+      if (oSpp->count()) m.reference.spp = a->spp;
+      if (oTarget->count()) m.reference.stderrTarget = a->stderrTarget;
+      if (oBudget->count()) m.reference.timeBudgetS = a->timeBudgetS;
+      if (oSeed->count()) m.reference.seed = a->seed;
+      // The default demo keeps its reference affordable on two cores without a manifest.
+      if (!m.reference.spp) m.reference.spp = 1024;
+
+      HbaoSettings hs = HbaoSettingsFromManifest(m, scene.defaultRadiusWorld);
+      hs.Validate();
+      SelectSimdTarget(a->simd);
+      std::vector<RefRun> refs(2);
+      refs[0].name = "hbao";
+      refs[1].name = "cosine";
+      for (RefRun& r : refs) {
+        r.definition = DefinitionFromManifest(m, r.name, scene.defaultRadiusWorld);
+        r.settings = ReferenceSettingsFromManifest(m, r.definition);
+        r.settings.Validate();
+      }
+      const Camera& cam = scene.camera;
+      // Planes held at once: the G-buffer (11), hits (~12 floats), three AO images with error bars,
+      // comparison planes; 64 floats a pixel bounds them.
+      CheckMemory(64.0 * 4.0 * double(cam.width) * double(cam.height), fmt::format("{}: {}x{} run", a->scene, cam.width, cam.height));
+
+      const fs::path outDir = fs::path(a->out).lexically_normal();
+      CheckReplaceable(outDir);
+      const fs::path parent = outDir.has_parent_path() ? outDir.parent_path() : fs::path(".");
+      std::error_code ec;
+      fs::create_directories(parent, ec);
+      const fs::path tmp = parent / fmt::format(".{}.tmp{}", outDir.filename().string(), int(getpid()));
+      fs::remove_all(tmp, ec);
+      fs::create_directories(tmp, ec);
+      if (!fs::is_directory(tmp)) throw Error(fmt::format("{}: cannot create the results folder", outDir.string()));
+      struct Cleanup {
+        fs::path path;
+        bool keep = false;
+        ~Cleanup() {
+          std::error_code e;
+          if (!keep) fs::remove_all(path, e);
+        }
+      } cleanup{tmp};
+      auto file = [&](const std::string& name) { return (tmp / name).string(); };
+
+      nlohmann::json rec = NewRunRecord("run");
+      const int threads = global.threads > 0 ? global.threads : DefaultThreadCount();
+      rec["scene"] = a->scene;
+      rec["source"] = scene.scene.source;
+      rec["description"] = m.description;
+      rec["threads"] = threads;
+      rec["resolution"] = {cam.width, cam.height};
+      rec["triangles"] = scene.scene.TriangleCount();
+      if (!m.model.empty()) {
+        const std::string credit = report::ModelCredit(m.model);
+        if (!credit.empty()) rec["credit"] = credit;
+      }
+
+      // 1. Primary visibility.
+      const double tLoad = NowMs();
+      const RayScene rays(scene.scene, m.effects);
+      EffectsUsed effects = rays.Effects();
+      const bool shading = std::any_of(refs.begin(), refs.end(), [](const RefRun& r) {
+        return r.definition.normals == NormalSource::kShading;
+      });
+      effects.shadingNormals = shading;
+      const double tBvh = NowMs();
+      PrimaryHits hits;
+      GBufferOptions gopt;
+      gopt.shadingNormals = shading;
+      const GBuffer gbuffer = RenderGBuffer(rays, cam, gopt, &hits);
+      const double tPrimary = NowMs();
+      WriteGBuffer(file(report::kGBufferFile), gbuffer);
+      rec["effects"] = effects.ToJson();
+      std::int64_t lit = 0;
+      for (const PrimaryHit& h : hits.hits) lit += !h.IsSky();
+
+      // 2. HBAO: one warm-up, then `repeats` timed runs; the result is the same every time.
+      HbaoResult hb = RunHbao(gbuffer, hs);
+      std::vector<double> aoMs, upMs, blurMs, prepMs, totalMs;
+      for (int i = 0; i < a->repeats; ++i) {
+        hb = RunHbao(gbuffer, hs);
+        prepMs.push_back(hb.timings.prepareMs);
+        aoMs.push_back(hb.timings.aoMs);
+        upMs.push_back(hb.timings.upsampleMs);
+        blurMs.push_back(hb.timings.blurMs);
+        totalMs.push_back(hb.timings.totalMs);
+      }
+      AoImage hbImage;
+      hbImage.accessibility = hb.accessibility;
+      hbImage.attributes["producer"] = "hbao";
+      WriteAoExr(file("hbao.exr"), hbImage);
+      auto timing = [](const std::vector<double>& v) {
+        const auto [med, spread] = MedianSpread(v);
+        return nlohmann::json{{"median_ms", med}, {"spread_ms", spread}};
+      };
+      rec["hbao"] = {{"settings", HbaoSettingsJson(hs)},
+                     {"simd_target", hb.target},
+                     {"samples", hb.samples},
+                     {"ns_per_sample", hb.samples > 0 ? 1e6 * MedianSpread(aoMs).first / double(hb.samples) : 0.0},
+                     {"repeats", a->repeats},
+                     {"timings", {{"prepare", timing(prepMs)},
+                                  {"ao", timing(aoMs)},
+                                  {"upsample", timing(upMs)},
+                                  {"blur", timing(blurMs)},
+                                  {"total", timing(totalMs)}}}};
+
+      // 3. References.
+      nlohmann::json refRecords = nlohmann::json::array();
+      for (RefRun& r : refs) {
+        const std::int64_t rounds = (r.settings.spp + r.settings.batchSpp - 1) / r.settings.batchSpp;
+        const double ts = NowMs();
+        {
+          Progress progress(fmt::format("reference ({})", r.name), lit * rounds);
+          r.result = ComputeReference(rays, hits, cam, r.settings, &progress);
+        }
+        r.timeMs = NowMs() - ts;
+        r.result.image.attributes["definition_name"] = r.name;
+        r.result.image.attributes["scene"] = scene.scene.source;
+        WriteAoExr(file("reference_" + r.name + ".exr"), r.result.image);
+        const ReferenceStats& st = r.result.stats;
+        refRecords.push_back({{"definition", DefinitionJson(r.name, r.definition)},
+                              {"file", "reference_" + r.name + ".exr"},
+                              {"settings", {{"spp", r.settings.spp},
+                                            {"stderr_target", r.settings.stderrTarget},
+                                            {"time_budget_s", r.settings.timeBudgetS},
+                                            {"seed", r.settings.seed},
+                                            {"replicates", r.settings.replicates}}},
+                              {"rays_traced", st.raysTraced},
+                              {"rays_per_second", st.raysPerSecond},
+                              {"mean_spp", st.meanSpp},
+                              {"mean_stderr", st.meanStderr},
+                              {"max_stderr", st.maxStderr},
+                              {"pixels_converged", st.pixelsConverged},
+                              {"rounds", st.rounds},
+                              {"time_budget_reached", st.timeBudgetReached},
+                              {"time_ms", r.timeMs}});
+      }
+      rec["references"] = refRecords;
+
+      // 4. Comparisons: HBAO against both definitions, and the definition error itself.
+      report::CompareSettings cs;
+      cs.regions.radiusWorld = hs.radiusWorld;
+      cs.regions.maxRadiusPx = hs.maxRadiusPx;
+      struct Pair {
+        std::string label, testName, refName;
+        const AoImage* test;
+        const AoImage* ref;
+      };
+      const std::vector<Pair> pairs = {
+          {"hbao-vs-reference_hbao", "hbao", "reference_hbao", &hbImage, &refs[0].result.image},
+          {"hbao-vs-reference_cosine", "hbao", "reference_cosine", &hbImage, &refs[1].result.image},
+          {"reference_cosine-vs-reference_hbao", "reference_cosine", "reference_hbao", &refs[1].result.image,
+           &refs[0].result.image}};
+      const std::string sceneName = !m.path.empty() && m.path.rfind("builtin:", 0) != 0
+                                        ? fs::path(m.path).stem().string()
+                                        : (!m.builtinName.empty() ? m.builtinName : fs::path(m.model).stem().string());
+      nlohmann::json comparisons = nlohmann::json::object();
+      std::vector<std::string> summary;
+      for (const Pair& p : pairs) {
+        report::CompareLabels labels;
+        labels.scene = sceneName;
+        labels.label = p.label;
+        labels.testName = p.testName;
+        labels.referenceName = p.refName;
+        labels.testPath = p.testName + ".exr";
+        labels.referencePath = p.refName + ".exr";
+        labels.gbufferPath = report::kGBufferFile;
+        const fs::path dir = tmp / report::kCompareDir / p.label;
+        report::Comparison c;
+        report::WriteComparison(dir.string(), *p.test, *p.ref, &gbuffer, cs, labels, &c);
+        const report::ErrorStats& all = c.All().stats;
+        comparisons[p.label] = {{"rmse", all.rmse}, {"mae", all.mae}, {"bias", all.bias}};
+        summary.push_back(fmt::format("  {:<36} RMSE {:.4f}  MAE {:.4f}  bias {:+.4f}  SSIM {:.4f}", p.label, all.rmse,
+                                      all.mae, all.bias, all.ssim));
+      }
+      rec["comparisons"] = comparisons;
+      rec["timings_ms"] = {{"load", tLoad - t0},
+                           {"build_bvh", tBvh - tLoad},
+                           {"primary_rays", tPrimary - tBvh},
+                           {"reference_hbao", refs[0].timeMs},
+                           {"reference_cosine", refs[1].timeMs},
+                           {"hbao_total_median", MedianSpread(totalMs).first},
+                           {"total", NowMs() - t0}};
+      WriteJson(file(report::kRunRecordFile), rec);
+
+      // 5. Report.
+      report::ReportOptions ro;
+      ro.htmlPath = file(report::kReportHtml);
+      ro.markdownPath = file(report::kReportMarkdown);
+      if (!a->baseline.empty()) {
+        ro.baselinePath = a->baseline;
+        ro.junitPath = file(report::kReportJUnit);
+      }
+      const report::LoadedResults loaded = report::WriteReport(tmp.string(), ro);
+      int regressions = 0;
+      for (const report::CheckResult& c : loaded.checks) regressions += c.Regressions();
+
+      // Move into place: the old results folder (checked above) goes only now.
+      fs::remove_all(outDir, ec);
+      fs::rename(tmp, outDir, ec);
+      if (ec) throw Error(fmt::format("{}: cannot move the results into place: {}", outDir.string(), ec.message()));
+      cleanup.keep = true;
+      if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
+
+      fmt::print("aoval run: {} ({}x{}, {} triangles) -> {}\n", a->scene, cam.width, cam.height,
+                 scene.scene.TriangleCount(), outDir.string());
+      fmt::print("  HBAO {}x{} {} res: {:.2f} ms median ({}), reference hbao {:.1f} s, cosine {:.1f} s\n", hs.directions,
+                 hs.steps, Name(hs.resolution), MedianSpread(totalMs).first, hb.target, refs[0].timeMs / 1000.0,
+                 refs[1].timeMs / 1000.0);
+      for (const std::string& line : summary) fmt::print("{}\n", line);
+      fmt::print("  report: {}\n", (outDir / report::kReportHtml).string());
+      if (regressions > 0) {
+        fmt::print("aoval run: {} regression(s) against {}\n", regressions, a->baseline);
+        return kExitRegression;
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace ao::cli

@@ -1,0 +1,119 @@
+// Manifest -> settings resolution shared by the commands (see settings.h).
+#include "settings.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "ao/core/error.h"
+
+namespace ao::cli {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+}  // namespace
+
+double HbaoRadius(const Manifest& m, double sceneDefaultRadius) {
+  return m.hbao.radius.value_or(m.ao.radius.value_or(sceneDefaultRadius));
+}
+
+double HbaoAngleBiasRad(const Manifest& m) {
+  return m.hbao.angleBiasDeg.value_or(m.ao.angleBiasDeg.value_or(0.0)) * kDeg;
+}
+
+HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius) {
+  HbaoSettings s;
+  s.radiusWorld = HbaoRadius(m, sceneDefaultRadius);
+  s.angleBiasRad = HbaoAngleBiasRad(m);
+  if (m.ao.falloff) s.falloff = Falloff::Parse(*m.ao.falloff);
+  const HbaoSpec& h = m.hbao;
+  if (h.falloff) s.falloff = Falloff::Parse(*h.falloff);
+  if (h.directions) s.directions = *h.directions;
+  if (h.steps) s.steps = *h.steps;
+  if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
+  if (h.blurRadius) s.blurRadius = *h.blurRadius;
+  if (h.blurSharpness) s.blurSharpness = *h.blurSharpness;
+  if (h.maxRadiusPx) s.maxRadiusPx = *h.maxRadiusPx;
+  if (h.normals) s.normals = ParseHbaoNormals(*h.normals);
+  if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
+  if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
+  if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+  return s;
+}
+
+AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius) {
+  const double aoRadius = m.ao.radius.value_or(sceneDefaultRadius);
+  AoDefinition d;
+  if (name == "hbao") {
+    const HbaoSettings h = HbaoSettingsFromManifest(m, sceneDefaultRadius);
+    d = PresetHbao(h.radiusWorld, h.angleBiasRad);
+    d.falloff = h.falloff;
+  } else if (name == "cosine") {
+    d = PresetCosine(aoRadius);
+  } else if (name == "mentalray") {
+    // mib_amb_occlusion's default spread is 0.8; a falloff exponent of 1 is its linear falloff.
+    d = PresetMentalRay(aoRadius, m.ao.spread.value_or(0.8), m.ao.falloffExponent.value_or(1.0));
+  } else if (name == "custom") {
+    d.radiusWorld = aoRadius;
+    if (m.ao.weighting) d.weighting = ParseWeighting(*m.ao.weighting);
+    if (m.ao.falloff) d.falloff = Falloff::Parse(*m.ao.falloff);
+    if (m.ao.angleBiasDeg) d.angleBiasRad = *m.ao.angleBiasDeg * kDeg;
+  } else {
+    throw Error(fmt::format("definition '{}' is not one of hbao, cosine, mentalray, custom", name));
+  }
+  if (m.ao.normals) d.normals = ParseNormalSource(*m.ao.normals);
+  d.Validate();
+  return d;
+}
+
+ReferenceSettings ReferenceSettingsFromManifest(const Manifest& m, const AoDefinition& def) {
+  ReferenceSettings s;
+  s.definition = def;
+  if (m.reference.spp) s.spp = *m.reference.spp;
+  if (m.reference.stderrTarget) s.stderrTarget = *m.reference.stderrTarget;
+  if (m.reference.timeBudgetS) s.timeBudgetS = *m.reference.timeBudgetS;
+  if (m.reference.seed) s.seed = *m.reference.seed;
+  return s;
+}
+
+nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
+  return {{"name", name},
+          {"weighting", Name(d.weighting)},
+          {"radius", std::isfinite(d.radiusWorld) ? nlohmann::json(d.radiusWorld) : nlohmann::json("inf")},
+          {"falloff", d.falloff.Name()},
+          {"angle_bias_deg", d.angleBiasRad / kDeg},
+          {"normals", Name(d.normals)},
+          {"cone_half_angle_deg", d.coneHalfAngleRad / kDeg}};
+}
+
+nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
+  return {{"directions", s.directions},
+          {"steps", s.steps},
+          {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
+          {"max_radius_px", s.maxRadiusPx},
+          {"angle_bias_deg", s.angleBiasRad / kDeg},
+          {"falloff", s.falloff.Name()},
+          {"resolution", Name(s.resolution)},
+          {"blur_radius", s.blurRadius},
+          {"blur_sharpness", s.blurSharpness},
+          {"normals", Name(s.normals)},
+          {"tangent", Name(s.tangent)},
+          {"pattern", s.patternSize == 0 ? std::string("none") : fmt::format("{0}x{0}", s.patternSize)},
+          {"pattern_seed", s.patternSeed},
+          {"offscreen", Name(s.offscreen)},
+          {"implementation", s.implementation == HbaoImplementation::kSimd ? "simd" : "scalar-twin"}};
+}
+
+double ParseRadiusText(const std::string& text, const char* option) {
+  if (text == "inf") return std::numeric_limits<double>::infinity();
+  char* end = nullptr;
+  const double r = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !(r > 0.0) || !std::isfinite(r))
+    throw Error(fmt::format("{} '{}' must be a positive number or inf", option, text));
+  return r;
+}
+
+}  // namespace ao::cli

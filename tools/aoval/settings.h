@@ -1,0 +1,45 @@
+// How a manifest becomes HBAO and reference settings, in one place, so `aoval run`, `aoval
+// hbao`, `aoval reference` and `aoval sweep` agree on radius, falloff and angle bias.
+// Precedence everywhere: built-in defaults < the scene's default radius < the manifest's "ao"
+// section < its "hbao"/"reference" section < command-line options (applied by each command).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ao/core/ao_definition.h"
+#include "ao/core/manifest.h"
+#include "ao/hbao/hbao.h"
+#include "ao/reference/reference.h"
+
+namespace ao::cli {
+
+// HBAO's radius: hbao.radius, else ao.radius, else the scene's default.
+double HbaoRadius(const Manifest& m, double sceneDefaultRadius);
+// HBAO's angle bias in radians: hbao.angle_bias_deg, else ao.angle_bias_deg, else 0.
+double HbaoAngleBiasRad(const Manifest& m);
+// Every HBAO setting the manifest gives, on top of HbaoSettings' defaults.
+HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius);
+
+// The named definition (DESIGN.md §1) for this manifest:
+//   hbao:      uniform weighting with the HBAO run's radius, falloff and angle bias, so that the
+//              comparison isolates the screen-space approximation error;
+//   cosine:    cosine weighting, no falloff, no bias, ao.radius (else the scene's default);
+//   mentalray: cosine within the cone of ao.spread (default 0.8), falloff power ao.falloff_exponent
+//              (default 1), ao.radius;
+//   custom:    ao.weighting, ao.falloff, ao.angle_bias_deg, ao.radius.
+// ao.normals applies to all. Throws ao::Error for an unknown name.
+AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius);
+
+// The reference section on top of ReferenceSettings' defaults, for definition `def`.
+ReferenceSettings ReferenceSettingsFromManifest(const Manifest& m, const AoDefinition& def);
+
+// JSON of a definition and of HBAO settings, for run records.
+nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d);
+nlohmann::json HbaoSettingsJson(const HbaoSettings& s);
+
+// "inf" or a positive finite number; throws ao::Error naming `option`.
+double ParseRadiusText(const std::string& text, const char* option);
+
+}  // namespace ao::cli
