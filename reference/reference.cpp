@@ -15,6 +15,7 @@
 #include "ao/core/sampling.h"
 #include "denormals.h"
 #include "ray_scene_impl.h"
+#include "raw_rays.h"
 
 namespace ao {
 
@@ -57,22 +58,36 @@ class Sampler {
     tfar_ = finite_ ? float(radiusLocal_) : std::numeric_limits<float>::infinity();
     needDistance_ = finite_ && d.falloff.kind != Falloff::Kind::kNone;
     uniform_ = d.weighting == Weighting::kUniform;
+    oneMinusCosCone_ = float(1.0 - cosCone_);
+    sin2ConeF_ = float(sin2Cone_);
+    sinBiasF_ = float(sinBias_);
   }
 
   // Adds `count` samples (indices first.. of every replicate) to `sums`; returns rays traced.
   std::int64_t Run(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
                    double* sums) const {
+    return Generate(hit, pixelIndex, first, count, [&](const float* dx, const float* dy, const float* dz, int lanes,
+                                                       const int* laneReplicate) {
+      Trace(hit.aoOrigin, dx, dy, dz, lanes, laneReplicate, sums);
+    });
+  }
+
+  // The directions Run traces, in the same packets, handed to `sink(dx, dy, dz, lanes, replicate)`.
+  template <class Sink>
+  std::int64_t Generate(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
+                        Sink&& sink) const {
     const glm::dvec3 n =
         s_.definition.normals == NormalSource::kShading ? hit.shadingNormal : hit.geometricNormal;
     glm::dvec3 t, b;
     Basis(n, t, b);
+    const glm::vec3 tf(t), bf(b), nf(n);
     std::int64_t rays = 0;
     int lanes = 0;
     int laneReplicate[16];
     float dx[16], dy[16], dz[16];
     auto flush = [&] {
       if (lanes == 0) return;
-      Trace(hit.aoOrigin, dx, dy, dz, lanes, laneReplicate, sums);
+      sink(dx, dy, dz, lanes, laneReplicate);
       rays += lanes;
       lanes = 0;
     };
@@ -80,22 +95,24 @@ class Sampler {
       const std::uint32_t seed = SequenceSeed(s_.seed, pixelIndex, std::uint32_t(r));
       const std::uint32_t seed0 = DimensionSeed(seed, 0), seed1 = DimensionSeed(seed, 1);
       for (std::int64_t j = first; j < first + count; ++j) {
-        double u0, u1;
+        // Directions in float (they go to Embree as float): u from the top 24 bits, sincosf.
+        float u0, u1;
         if (s_.sampler == SamplerKind::kOwenSobol) {
           const std::uint32_t idx = NestedUniformScramble(std::uint32_t(j), seed);
-          u0 = ToUnitDouble(NestedUniformScramble(SobolSample(idx, 0), seed0));
-          u1 = ToUnitDouble(NestedUniformScramble(SobolSample(idx, 1), seed1));
+          u0 = ToUnitFloat(OwenSobolDim0(idx, seed0));
+          u1 = ToUnitFloat(NestedUniformScramble(SobolSample(idx, 1), seed1));
         } else {
-          u0 = ToUnitDouble(std::uint32_t(HashTuple(seed, std::uint64_t(j), 0)));
-          u1 = ToUnitDouble(std::uint32_t(HashTuple(seed, std::uint64_t(j), 1)));
+          u0 = ToUnitFloat(std::uint32_t(HashTuple(seed, std::uint64_t(j), 0)));
+          u1 = ToUnitFloat(std::uint32_t(HashTuple(seed, std::uint64_t(j), 1)));
         }
         // Uniform in solid angle over the cone: cos(theta) uniform in [cos alpha, 1]; cosine-
         // weighted (Malley): sin^2(theta) uniform in [0, sin^2 alpha].
-        const double cosTheta = uniform_ ? 1.0 - u0 * (1.0 - cosCone_) : std::sqrt(std::max(0.0, 1.0 - u0 * sin2Cone_));
-        if (cosTheta < sinBias_) continue;  // theta > pi/2 - beta: counts as open (value 0)
-        const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
-        const double phi = 2.0 * kPi * u1;
-        const glm::dvec3 d = (sinTheta * std::cos(phi)) * t + (sinTheta * std::sin(phi)) * b + cosTheta * n;
+        const float cosTheta = uniform_ ? 1.0f - u0 * oneMinusCosCone_ : std::sqrt(std::max(0.0f, 1.0f - u0 * sin2ConeF_));
+        if (cosTheta < sinBiasF_) continue;  // theta > pi/2 - beta: counts as open (value 0)
+        const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+        float sinPhi, cosPhi;
+        ::sincosf(6.28318530717958647692f * u1, &sinPhi, &cosPhi);
+        const glm::vec3 d = (sinTheta * cosPhi) * tf + (sinTheta * sinPhi) * bf + cosTheta * nf;
         dx[lanes] = float(d.x);
         dy[lanes] = float(d.y);
         dz[lanes] = float(d.z);
@@ -106,6 +123,8 @@ class Sampler {
     flush();
     return rays;
   }
+
+ float TfarLocal() const { return tfar_; }
 
  private:
   void Trace(const glm::vec3& org, const float* dx, const float* dy, const float* dz, int lanes,
@@ -158,7 +177,7 @@ class Sampler {
   const RayScene::Impl& impl_;
   const ReferenceSettings& s_;
   double cosCone_ = 0.0, sin2Cone_ = 1.0, sinBias_ = 0.0, radiusLocal_ = 0.0;
-  float tfar_ = 0.0f;
+  float tfar_ = 0.0f, oneMinusCosCone_ = 1.0f, sin2ConeF_ = 1.0f, sinBiasF_ = 0.0f;
   bool finite_ = false, needDistance_ = false, uniform_ = true;
 };
 
@@ -364,6 +383,70 @@ PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hi
   out.spp = st.perReplicate * k;
   for (int r = 0; r < k; ++r) out.replicateMeans.push_back(1.0 - sums[std::size_t(r)] / double(st.perReplicate));
   return out;
+}
+
+RawAoRays GenerateAoRays(const RayScene& scene, const PrimaryHits& hits, const ReferenceSettings& settings) {
+  settings.Validate();
+  const Sampler sampler(scene.GetImpl(), settings);
+  RawAoRays out;
+  out.tfar = sampler.TfarLocal();
+  const std::int64_t perReplicate = RoundUp(settings.spp, settings.replicates) / settings.replicates;
+  for (std::size_t i = 0; i < hits.hits.size(); ++i) {
+    const PrimaryHit& hit = hits.hits[i];
+    if (hit.IsSky()) continue;
+    sampler.Generate(hit, std::uint64_t(i), 0, perReplicate,
+                     [&](const float* dx, const float* dy, const float* dz, int lanes, const int*) {
+                       for (int l = 0; l < 16; ++l) {  // padded to whole packets, as the reference traces them
+                         out.ox.push_back(hit.aoOrigin.x);
+                         out.oy.push_back(hit.aoOrigin.y);
+                         out.oz.push_back(hit.aoOrigin.z);
+                         out.dx.push_back(l < lanes ? dx[l] : 0.0f);
+                         out.dy.push_back(l < lanes ? dy[l] : 0.0f);
+                         out.dz.push_back(l < lanes ? dz[l] : 1.0f);
+                         out.valid.push_back(l < lanes ? -1 : 0);
+                       }
+                     });
+  }
+  return out;
+}
+
+std::int64_t TraceRawOcclusion(const RayScene& scene, const RawAoRays& rays) {
+  const RayScene::Impl& impl = scene.GetImpl();
+  const std::int64_t packets = std::int64_t(rays.valid.size() / 16);
+  constexpr std::int64_t kPacketGrain = 64;  // ~ one 16-pixel chunk of the reference at 64 spp
+  std::vector<std::int64_t> partial(std::size_t(ChunkCount(0, packets, kPacketGrain)), 0);
+  ParallelFor(0, packets, kPacketGrain, [&](std::int64_t b, std::int64_t e) {
+    DenormalsFlushed ftz;
+    std::int64_t occluded = 0;
+    RayContext ctx;
+    InitRayContext(ctx, RayKind::kAo, /*incoherent=*/true);
+    for (std::int64_t p = b; p < e; ++p) {
+      alignas(64) RTCRay16 ray;
+      alignas(64) int valid[16];
+      const std::size_t o = std::size_t(p) * 16;
+      for (int i = 0; i < 16; ++i) {
+        valid[i] = rays.valid[o + std::size_t(i)];
+        ray.org_x[i] = rays.ox[o + std::size_t(i)];
+        ray.org_y[i] = rays.oy[o + std::size_t(i)];
+        ray.org_z[i] = rays.oz[o + std::size_t(i)];
+        ray.dir_x[i] = rays.dx[o + std::size_t(i)];
+        ray.dir_y[i] = rays.dy[o + std::size_t(i)];
+        ray.dir_z[i] = rays.dz[o + std::size_t(i)];
+        ray.tnear[i] = 0.0f;
+        ray.tfar[i] = rays.tfar;
+        ray.time[i] = 0.0f;
+        ray.mask[i] = 0xffffffffu;
+        ray.id[i] = unsigned(i);
+        ray.flags[i] = 0;
+      }
+      rtcOccluded16(valid, impl.top, &ctx.embree, &ray);
+      for (int i = 0; i < 16; ++i) occluded += valid[i] != 0 && ray.tfar[i] == -std::numeric_limits<float>::infinity();
+    }
+    partial[std::size_t(b / kPacketGrain)] = occluded;
+  });
+  std::int64_t total = 0;
+  for (std::int64_t v : partial) total += v;
+  return total;
 }
 
 }  // namespace ao

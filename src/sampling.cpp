@@ -86,10 +86,31 @@ const std::array<Matrix, kSobolDimensions>& Matrices() {
   return m;
 }
 
+// The matrix-vector product over GF(2) one index byte at a time: table[d][b][v] is the XOR of the
+// direction numbers of byte b's set bits (4 lookups per sample instead of up to 32 steps).
+using ByteTables = std::array<std::array<std::array<std::uint32_t, 256>, 4>, kSobolDimensions>;
+ByteTables BuildByteTables() {
+  ByteTables t{};
+  const auto& m = Matrices();
+  for (std::size_t d = 0; d < std::size_t(kSobolDimensions); ++d)
+    for (std::size_t b = 0; b < 4; ++b)
+      for (unsigned v = 0; v < 256; ++v) {
+        std::uint32_t x = 0;
+        for (std::size_t k = 0; k < 8; ++k)
+          if ((v >> k) & 1u) x ^= m[d][8 * b + k];
+        t[d][b][v] = x;
+      }
+  return t;
+}
+const ByteTables& Tables() {
+  static const ByteTables t = BuildByteTables();
+  return t;
+}
+
 }  // namespace
 
-std::uint32_t SobolSample(std::uint32_t index, int dim) {
-  AO_DCHECK(dim >= 0 && dim < kSobolDimensions);
+std::uint32_t SobolSampleReference(std::uint32_t index, int dim) {
+  AO_CHECK(dim >= 0 && dim < kSobolDimensions);
   const Matrix& m = Matrices()[std::size_t(dim)];
   std::uint32_t x = 0;
   for (int k = 0; index != 0; ++k, index >>= 1)
@@ -97,27 +118,10 @@ std::uint32_t SobolSample(std::uint32_t index, int dim) {
   return x;
 }
 
-std::uint32_t ReverseBits32(std::uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-  return (x >> 16) | (x << 16);
-}
-
-std::uint32_t LaineKarrasPermutation(std::uint32_t x, std::uint32_t seed) {
-  // Burley 2020, listing 3 (the improved constants found by his hash search). Multiplying by an
-  // even constant and xoring only carries information from lower to higher bits.
-  x += seed;
-  x ^= x * 0x6c50b47cu;
-  x ^= x * 0xb82f1e52u;
-  x ^= x * 0xc7afe638u;
-  x ^= x * 0x8d22f6e6u;
-  return x;
-}
-
-std::uint32_t NestedUniformScramble(std::uint32_t x, std::uint32_t seed) {
-  return ReverseBits32(LaineKarrasPermutation(ReverseBits32(x), seed));
+std::uint32_t SobolSample(std::uint32_t index, int dim) {
+  AO_DCHECK(dim >= 0 && dim < kSobolDimensions);
+  const auto& t = Tables()[std::size_t(dim)];
+  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^ t[3][index >> 24];
 }
 
 std::uint32_t OwenSobolSample(std::uint32_t index, int dim, std::uint32_t seed) {

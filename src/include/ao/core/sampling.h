@@ -28,18 +28,37 @@ inline double ToUnitDouble(std::uint32_t x) { return double(x) * (1.0 / 42949672
 constexpr int kSobolDimensions = 6;
 
 // The unscrambled 32-bit Sobol value of `index` in dimension `dim` in [0, kSobolDimensions).
+// Table-driven (one lookup per index byte).
 std::uint32_t SobolSample(std::uint32_t index, int dim);
+// The same by the plain bit-by-bit matrix product (the twin the tests compare against).
+std::uint32_t SobolSampleReference(std::uint32_t index, int dim);
 
 // Reverses the bit order of a 32-bit value.
-std::uint32_t ReverseBits32(std::uint32_t x);
+inline std::uint32_t ReverseBits32(std::uint32_t x) {
+  x = __builtin_bswap32(x);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+}
 
 // Laine-Karras-style permutation (Burley 2020, §3 and listing 3): bijective on uint32; each output
 // bit depends only on the same and lower input bits, so applied to bit-reversed values it is a
 // nested uniform (Owen) scramble. `seed` selects the permutation.
-std::uint32_t LaineKarrasPermutation(std::uint32_t x, std::uint32_t seed);
+inline std::uint32_t LaineKarrasPermutation(std::uint32_t x, std::uint32_t seed) {
+  // Burley 2020, listing 3 (the improved constants found by his hash search). Multiplying by an
+  // even constant and xoring only carries information from lower to higher bits.
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return x;
+}
 
 // Owen scramble of a 32-bit fixed-point value (Burley 2020, listing 4): reverse, permute, reverse.
-std::uint32_t NestedUniformScramble(std::uint32_t x, std::uint32_t seed);
+inline std::uint32_t NestedUniformScramble(std::uint32_t x, std::uint32_t seed) {
+  return ReverseBits32(LaineKarrasPermutation(ReverseBits32(x), seed));
+}
 
 // One point of an Owen-scrambled, index-shuffled Sobol sequence (Burley 2020, §4, listing 5):
 // the index itself is Owen-scrambled with `seed` (shuffling the order while keeping every aligned
@@ -52,6 +71,13 @@ std::uint32_t OwenSobolSample(std::uint32_t index, int dim, std::uint32_t seed);
 // out of a sample loop): OwenSobolSample(i, d, s) ==
 // NestedUniformScramble(SobolSample(NestedUniformScramble(i, s), d), DimensionSeed(s, d)).
 std::uint32_t DimensionSeed(std::uint32_t seed, int dim);
+
+// Dimension 0 of OwenSobolSample given the already shuffled index: Sobol dimension 0 is the bit
+// reversal of the index, so its Owen scramble is ReverseBits32(LaineKarrasPermutation(idx, s)).
+// Equals NestedUniformScramble(SobolSample(shuffledIndex, 0), dimSeed).
+inline std::uint32_t OwenSobolDim0(std::uint32_t shuffledIndex, std::uint32_t dimSeed) {
+  return ReverseBits32(LaineKarrasPermutation(shuffledIndex, dimSeed));
+}
 
 // Per-(pixel, replicate) scramble seed: independent replicates of the sequence come from
 // independent seeds (Owen 1997: independent random scrambles give unbiased, independent means).
