@@ -331,12 +331,41 @@ class Loader {
     scene_.cameras.push_back(std::move(mc));
   }
 
-  // Validates accessor `a` for reading `components` components per element.
-  AccessorView View(int a, int expectedType, const std::string& where) const {
+  // Validates `count` elements of `elemSize` bytes at `byteOffset` in bufferViews[view] and returns
+  // a pointer to the first; *stride gets the view's byteStride (or elemSize when tightly packed,
+  // or always when `packed`, as sparse arrays are).
+  const unsigned char* Span(int view, std::size_t byteOffset, std::size_t count, std::size_t elemSize, bool packed,
+                            std::size_t* stride, const std::string& aw) const {
+    if (view < 0 || view >= int(model_.bufferViews.size()))
+      Fail(fmt::format("{}: bufferView {} does not exist", aw, view));
+    const tinygltf::BufferView& bv = model_.bufferViews[std::size_t(view)];
+    const std::string bw = fmt::format("bufferViews[{}]", view);
+    if (bv.buffer < 0 || bv.buffer >= int(model_.buffers.size()))
+      Fail(fmt::format("{}: buffer {} does not exist", bw, bv.buffer));
+    const std::vector<unsigned char>& data = model_.buffers[std::size_t(bv.buffer)].data;
+    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
+      Fail(fmt::format("{}: bytes [{}, {}) lie outside buffers[{}] ({} bytes)", bw, bv.byteOffset,
+                       std::uint64_t(bv.byteOffset) + bv.byteLength, bv.buffer, data.size()));
+    *stride = (bv.byteStride != 0 && !packed) ? bv.byteStride : elemSize;
+    if (*stride < elemSize)
+      Fail(fmt::format("{}: byteStride {} is smaller than one element ({} bytes)", bw, *stride, elemSize));
+    if (count > 0) {
+      // Compared by division so that a huge count cannot wrap the product around.
+      const bool fits = byteOffset <= bv.byteLength && elemSize <= bv.byteLength - byteOffset &&
+                        count - 1 <= (bv.byteLength - byteOffset - elemSize) / *stride;
+      if (!fits)
+        Fail(fmt::format("{}: {} elements of {} bytes from byte {} do not fit in {} ({} bytes)", aw, count, elemSize,
+                         byteOffset, bw, bv.byteLength));
+    }
+    return data.data() + bv.byteOffset + byteOffset;
+  }
+
+  // Validates accessor `a` for reading elements of `expectedType`. Sparse accessors are
+  // materialised once into a dense copy (glTF 2.0 spec, 3.6.2.3 "Sparse accessors").
+  AccessorView View(int a, int expectedType, const std::string& where) {
     if (a < 0 || a >= int(model_.accessors.size())) Fail(fmt::format("{}: accessor {} does not exist", where, a));
     const tinygltf::Accessor& acc = model_.accessors[std::size_t(a)];
     const std::string aw = fmt::format("{} (accessors[{}])", where, a);
-    if (acc.sparse.isSparse) Fail(fmt::format("{}: sparse accessors are not supported", aw));
     if (acc.type != expectedType)
       Fail(fmt::format("{}: type {} where {} components are expected", aw, ComponentCount(acc.type),
                        ComponentCount(expectedType)));
@@ -352,29 +381,41 @@ class Loader {
       if (v.count > kMaxZeroAccessorCount)
         Fail(fmt::format("{}: {} elements without a bufferView exceed the limit of {}", aw, v.count,
                          kMaxZeroAccessorCount));
-      return v;
+    } else {
+      v.base = Span(acc.bufferView, acc.byteOffset, v.count, elemSize, false, &v.stride, aw);
     }
-    if (acc.bufferView >= int(model_.bufferViews.size()))
-      Fail(fmt::format("{}: bufferView {} does not exist", aw, acc.bufferView));
-    const tinygltf::BufferView& bv = model_.bufferViews[std::size_t(acc.bufferView)];
-    const std::string bw = fmt::format("bufferViews[{}]", acc.bufferView);
-    if (bv.buffer < 0 || bv.buffer >= int(model_.buffers.size()))
-      Fail(fmt::format("{}: buffer {} does not exist", bw, bv.buffer));
-    const std::vector<unsigned char>& data = model_.buffers[std::size_t(bv.buffer)].data;
-    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
-      Fail(fmt::format("{}: bytes [{}, {}) lie outside buffers[{}] ({} bytes)", bw, bv.byteOffset,
-                       std::uint64_t(bv.byteOffset) + bv.byteLength, bv.buffer, data.size()));
-    v.stride = bv.byteStride != 0 ? bv.byteStride : elemSize;
-    if (v.stride < elemSize)
-      Fail(fmt::format("{}: byteStride {} is smaller than one element ({} bytes)", bw, v.stride, elemSize));
-    if (v.count > 0) {
-      // (count-1)*stride cannot overflow 64 bits: count <= 2^32 in tinygltf, stride <= 2^32.
-      const std::uint64_t end = std::uint64_t(acc.byteOffset) + std::uint64_t(v.count - 1) * v.stride + elemSize;
-      if (acc.byteOffset > bv.byteLength || end > bv.byteLength)
-        Fail(fmt::format("{}: {} elements from byte {} need {} bytes, {} has {}", aw, v.count, acc.byteOffset, end, bw,
-                         bv.byteLength));
+    if (!acc.sparse.isSparse) return v;
+
+    auto cached = dense_.find(a);
+    if (cached == dense_.end()) {
+      std::vector<unsigned char> dense(v.count * elemSize, 0);
+      for (std::size_t i = 0; v.base != nullptr && i < v.count; ++i)
+        std::memcpy(dense.data() + i * elemSize, v.base + i * v.stride, elemSize);
+      const auto& sp = acc.sparse;
+      if (sp.count < 0 || std::size_t(sp.count) > v.count)
+        Fail(fmt::format("{}: sparse.count {} exceeds the accessor's {} elements", aw, sp.count, v.count));
+      const int idxType = sp.indices.componentType;
+      if (idxType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && idxType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          idxType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        Fail(fmt::format("{}: sparse.indices.componentType {} is not an unsigned integer type", aw, idxType));
+      AccessorView iv;
+      iv.componentType = idxType;
+      iv.count = std::size_t(sp.count);
+      iv.base = Span(sp.indices.bufferView, std::size_t(std::max(sp.indices.byteOffset, 0)), iv.count,
+                     std::size_t(ComponentSize(idxType)), true, &iv.stride, aw + ".sparse.indices");
+      std::size_t valueStride = 0;
+      const unsigned char* values = Span(sp.values.bufferView, std::size_t(std::max(sp.values.byteOffset, 0)), iv.count,
+                                         elemSize, true, &valueStride, aw + ".sparse.values");
+      for (std::size_t k = 0; k < iv.count; ++k) {
+        const std::uint32_t target = ReadIndex(iv, k);
+        if (target >= v.count) Fail(fmt::format("{}: sparse index {} out of range ({} elements)", aw, target, v.count));
+        std::memcpy(dense.data() + std::size_t(target) * elemSize, values + k * valueStride, elemSize);
+      }
+      cached = dense_.emplace(a, std::move(dense)).first;
     }
-    v.base = data.data() + bv.byteOffset + acc.byteOffset;
+    v.base = cached->second.data();
+    v.stride = elemSize;
+    if (v.count == 0) v.base = nullptr;
     return v;
   }
 
@@ -641,6 +682,7 @@ class Loader {
   std::map<std::pair<int, int>, int> meshOf_;
   std::map<int, int> materialOf_;
   std::map<int, int> textureOf_;
+  std::map<int, std::vector<unsigned char>> dense_;  // materialised sparse accessors
   std::size_t skippedPrimitives_ = 0;
   std::string firstSkipped_;
   std::size_t skippedMorph_ = 0;

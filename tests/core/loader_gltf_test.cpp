@@ -481,9 +481,11 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
   }
   {
     GltfBuilder b = base();
+    const int idx = b.View(std::vector<std::uint8_t>{9});
+    const int val = b.View(std::vector<float>{5, 6, 7});
     b.Doc()["accessors"][0]["sparse"] = {
-        {"count", 1}, {"indices", {{"bufferView", 0}, {"componentType", kUByte}}}, {"values", {{"bufferView", 0}}}};
-    ExpectRefused(b.WriteGltf(dir + "/sparse.gltf"), "sparse accessors are not supported");
+        {"count", 1}, {"indices", {{"bufferView", idx}, {"componentType", kUByte}}}, {"values", {{"bufferView", val}}}};
+    ExpectRefused(b.WriteGltf(dir + "/sparse.gltf"), "sparse index 9 out of range (4 elements)");
   }
   {
     GltfBuilder b;
@@ -502,7 +504,8 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
   {
     GltfBuilder b = base();
     b.Doc()["accessors"][0]["count"] = 5;  // one element past the buffer view
-    ExpectRefused(b.WriteGltf(dir + "/range.gltf"), "bufferViews[0] has 48");
+    ExpectRefused(b.WriteGltf(dir + "/range.gltf"),
+                  "5 elements of 12 bytes from byte 0 do not fit in bufferViews[0] (48 bytes)");
   }
   {
     GltfBuilder b = base();
@@ -535,6 +538,32 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
     ExpectRefused(b.WriteGltf(dir + "/zeros.gltf"), "elements without a bufferView exceed the limit");
   }
   ExpectRefused(dir + "/does_not_exist.gltf", "cannot open");
+}
+
+TEST(LoaderGltf, SparseAccessorsOverrideTheirBase) {
+  const std::string dir = test::ScratchDir("loader_gltf_sparse");
+  GltfBuilder b;
+  const int pos = b.Vec3(kQuad);
+  // Element 2 of the quad becomes (5, 6, 7); a second accessor with no base view is zeros with
+  // elements 1 and 3 replaced (u16 indices).
+  b.Doc()["accessors"][0]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", b.View(std::vector<std::uint8_t>{2})}, {"componentType", kUByte}}},
+      {"values", {{"bufferView", b.View(std::vector<float>{5, 6, 7})}}}};
+  b.Doc()["accessors"].push_back(
+      {{"componentType", kFloat},
+       {"type", "VEC3"},
+       {"count", 4},
+       {"sparse",
+        {{"count", 2},
+         {"indices", {{"bufferView", b.View(std::vector<std::uint16_t>{1, 3})}, {"componentType", kUShort}}},
+         {"values", {{"bufferView", b.View(std::vector<float>{1, 0, 0, 0, 1, 0})}}}}}});
+  b.Mesh({{{"attributes", {{"POSITION", pos}}}, {"mode", 6}}, {{"attributes", {{"POSITION", 1}}}, {"mode", 6}}});
+  b.SceneRoots({b.Node({{"mesh", 0}})});
+  const Scene s = LoadGltf(b.WriteGlb(dir + "/sparse.glb"));
+  ASSERT_EQ(s.meshes.size(), 2u);
+  EXPECT_EQ(s.meshes[0].positions, std::vector<glm::vec3>({{0, 0, 0}, {1, 0, 0}, {5, 6, 7}, {0, 1, 0}}));
+  EXPECT_EQ(s.meshes[1].positions, std::vector<glm::vec3>({{0, 0, 0}, {1, 0, 0}, {0, 0, 0}, {0, 1, 0}}));
 }
 
 TEST(LoaderGltf, AccessorWithoutBufferViewIsZeros) {
