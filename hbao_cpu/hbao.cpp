@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -29,30 +30,22 @@ constexpr int kFalloffTableSize = 1025;  // power:p table; linear interpolation 
 
 std::ptrdiff_t RoundUp(std::ptrdiff_t v, std::ptrdiff_t m) { return (v + m - 1) / m * m; }
 
-// A float plane with an apron on every side and a row stride that is a multiple of 16 floats.
+// A float plane with `apronX` columns and `apronY` rows of apron on each side and a row stride that
+// is a multiple of 16 floats. Storage is left uninitialised: the producers write every element
+// the kernels read (rows up to RoundUp(width, 16) and the apron).
 struct Padded {
-  int width = 0, height = 0, apron = 0;
+  int width = 0, height = 0, apronX = 0, apronY = 0;
   std::ptrdiff_t stride = 0;
-  std::vector<float> data;
+  std::unique_ptr<float[]> data;
   Padded() = default;
-  Padded(int w, int h, int ap, float fill) : width(w), height(h), apron(ap) {
-    stride = RoundUp(2 * std::ptrdiff_t(ap) + RoundUp(w, 16), 16);
-    data.assign(std::size_t(stride) * std::size_t(h + 2 * ap), fill);
+  Padded(int w, int h, int apX, int apY, std::ptrdiff_t minStride = 0) : width(w), height(h), apronX(apX), apronY(apY) {
+    stride = std::max(RoundUp(2 * std::ptrdiff_t(apX) + RoundUp(w, 16), 16), minStride);
+    data.reset(new float[std::size_t(stride) * std::size_t(h + 2 * apY) + 16]);
   }
-  float* Origin() { return data.data() + std::ptrdiff_t(apron) * stride + apron; }
-  const float* Origin() const { return data.data() + std::ptrdiff_t(apron) * stride + apron; }
-  float& At(int x, int y) { return Origin()[std::ptrdiff_t(y) * stride + x]; }
-  // Replicates the edge values into the apron (clamp-to-edge addressing, per axis).
-  void ReplicateEdges() {
-    for (int y = -apron; y < height + apron; ++y) {
-      const int sy = std::clamp(y, 0, height - 1);
-      float* row = Origin() + std::ptrdiff_t(y) * stride;
-      const float* src = Origin() + std::ptrdiff_t(sy) * stride;
-      if (sy != y) std::memcpy(row, src, sizeof(float) * std::size_t(width));
-      for (int x = -apron; x < 0; ++x) row[x] = row[0];
-      for (int x = width; x < int(stride) - apron; ++x) row[x] = row[width - 1];
-    }
-  }
+  float* Origin() { return data.get() + std::ptrdiff_t(apronY) * stride + apronX; }
+  const float* Origin() const { return data.get() + std::ptrdiff_t(apronY) * stride + apronX; }
+  float* Row(int y) { return Origin() + std::ptrdiff_t(y) * stride; }
+  const float* Row(int y) const { return Origin() + std::ptrdiff_t(y) * stride; }
 };
 
 bool IsHit(const GBuffer& g, int x, int y) {
@@ -86,6 +79,10 @@ struct Prepared {
   int patternSize = 1;
 };
 
+void RunRows(std::int64_t rows, const std::function<void(int, int)>& body) {
+  ParallelFor(0, rows, kRowGrain, [&](std::int64_t a, std::int64_t b) { body(int(a), int(b)); });
+}
+
 Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
   Prepared p;
   const Camera& cam = g.camera;
@@ -93,45 +90,81 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
   p.scale = s.resolution == HbaoResolution::kHalf ? 2 : 1;
   p.width = (W + p.scale - 1) / p.scale;
   p.height = (H + p.scale - 1) / p.scale;
-  const int w = p.width, h = p.height;
+  const int w = p.width, h = p.height, sc = p.scale;
   const double diag = std::sqrt(double(w) * w + double(h) * h) + 1.0;
   const double maxRadiusPx = std::min(s.maxRadiusPx, diag);
   const int apron = int(RoundUp(int(std::ceil(maxRadiusPx)) + 2, 16));
-  p.depth = Padded(w, h, apron, 0.0f);  // 0 = sky: the unoccluded policy's off-screen value
-  // Same apron for every plane so that one offset addresses all of them (only positions need it).
-  for (Padded* q : {&p.tux, &p.tuy, &p.tuz, &p.tvx, &p.tvy, &p.tvz, &p.step}) *q = Padded(w, h, apron, 0.0f);
-  p.depthAo = Plane(w, h, 0.0f);
+  const bool perspective = cam.projection == Projection::kPerspective;
+  const bool clamp = s.offscreen == HbaoOffscreen::kClamp;
+
+  // S = ((kx i + cx) g, (ky j + cy) g, -depth) reproduces Camera::ViewPosition at the full-res
+  // pixel centre (s i + 0.5, s j + 0.5) of AO texel (i, j); g = depth (perspective) or 1.
+  const double ex = perspective ? std::tan(0.5 * cam.yfovRad) * cam.Aspect() : 0.5 * cam.orthoHeight * cam.Aspect();
+  const double ey = perspective ? std::tan(0.5 * cam.yfovRad) : 0.5 * cam.orthoHeight;
+  const double kx = 2.0 * sc / W * ex, cx = (1.0 / W - 1.0) * ex;
+  const double ky = -2.0 * sc / H * ey, cy = (1.0 - 1.0 / H) * ey;
+  p.perspective = perspective;
+  p.kx = float(kx);
+  p.cx = float(cx);
+  p.ky = float(ky);
+  p.cy = float(cy);
 
   // Half resolution reads a half-resolution depth: the top-left sample (2i, 2j) of each 2x2
   // block (a point sample, so every AO position is a real G-buffer point, never an average that
-  // floats between a foreground and a background surface).
-  auto hit = [&](int i, int j) { return IsHit(g, i * p.scale, j * p.scale); };
-  auto fullU = [&](int i) { return double(i * p.scale) + 0.5; };
-  auto position = [&](int i, int j) {
-    return cam.ViewPosition(fullU(i), fullU(j), double(g.depth(i * p.scale, j * p.scale)));
-  };
-  const double ppuScale = 1.0 / double(p.scale);
-  const bool perspective = cam.projection == Projection::kPerspective;
+  // floats between a foreground and a background surface). Sky is 0.
+  p.depthAo = Plane(w, h, 0.0f);
+  RunRows(h, [&](int j0, int j1) {
+    for (int j = j0; j < j1; ++j)
+      for (int i = 0; i < w; ++i) p.depthAo(i, j) = IsHit(g, i * sc, j * sc) ? g.depth(i * sc, j * sc) : 0.0f;
+  });
+  p.depth = Padded(w, h, apron, apron);
+  for (Padded* q : {&p.tux, &p.tuy, &p.tuz, &p.tvx, &p.tvy, &p.tvz, &p.step}) *q = Padded(w, h, apron, 0, p.depth.stride);
+  // Depth with its apron: replicated edges (clamp) or 0 = nothing there (unoccluded).
+  RunRows(h + 2 * apron, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r) {
+      const int y = r - apron;
+      float* row = p.depth.Row(y);
+      const bool inside = y >= 0 && y < h;
+      if (!clamp && !inside) {
+        std::fill(row - apron, row - apron + p.depth.stride, 0.0f);
+        continue;
+      }
+      const float* src = &p.depthAo(0, std::clamp(y, 0, h - 1));
+      std::memcpy(row, src, sizeof(float) * std::size_t(w));
+      const float left = clamp ? src[0] : 0.0f, right = clamp ? src[w - 1] : 0.0f;
+      std::fill(row - apron, row, left);
+      std::fill(row + w, row - apron + p.depth.stride, right);
+    }
+  });
 
-  ParallelFor(0, h, kRowGrain, [&](std::int64_t j0, std::int64_t j1) {
-    for (int j = int(j0); j < int(j1); ++j) {
+  auto depthAt = [&](int i, int j) { return double(p.depthAo(i, j)); };
+  auto position = [&](int i, int j, double d) {
+    const double gg = perspective ? d : 1.0;
+    return glm::dvec3((kx * i + cx) * gg, (ky * j + cy) * gg, -d);
+  };
+  const std::ptrdiff_t rowLen = RoundUp(w, 16);
+  RunRows(h, [&](int j0, int j1) {
+    for (int j = j0; j < j1; ++j) {
+      float* planes[7] = {p.tux.Row(j), p.tuy.Row(j), p.tuz.Row(j), p.tvx.Row(j), p.tvy.Row(j), p.tvz.Row(j), p.step.Row(j)};
+      for (int q = 0; q < 7; ++q) std::fill(planes[q] + w, planes[q] + rowLen, 0.0f);
       for (int i = 0; i < w; ++i) {
-        if (!hit(i, j)) continue;
-        const double depth = g.depth(i * p.scale, j * p.scale);
-        const glm::dvec3 P = position(i, j);
-        p.depthAo(i, j) = float(depth);
-        p.depth.At(i, j) = float(depth);
-        // a = dP/du at constant depth (the derivative of the pixel's ray point), per AO pixel.
-        const double u = fullU(i), v = fullU(j);
+        const double depth = depthAt(i, j);
+        if (!(depth > 0.0)) {
+          for (int q = 0; q < 7; ++q) planes[q][i] = 0.0f;
+          continue;
+        }
+        const glm::dvec3 P = position(i, j, depth);
+        // a = dP/du at constant depth (the derivative of the pixel's ray point), per AO pixel,
+        // and the ray direction r (scaled to depth 1 for perspective).
         glm::dvec3 dirRay, au, av;
         if (perspective) {
-          dirRay = cam.ViewPosition(u, v, 1.0);
-          au = depth * (cam.ViewPosition(u + p.scale, v, 1.0) - dirRay);
-          av = depth * (cam.ViewPosition(u, v + p.scale, 1.0) - dirRay);
+          dirRay = glm::dvec3(kx * i + cx, ky * j + cy, -1.0);
+          au = glm::dvec3(depth * kx, 0.0, 0.0);
+          av = glm::dvec3(0.0, depth * ky, 0.0);
         } else {
           dirRay = glm::dvec3(0.0, 0.0, -1.0);
-          au = cam.ViewPosition(u + p.scale, v, 0.0) - cam.ViewPosition(u, v, 0.0);
-          av = cam.ViewPosition(u, v + p.scale, 0.0) - cam.ViewPosition(u, v, 0.0);
+          au = glm::dvec3(kx, 0.0, 0.0);
+          av = glm::dvec3(0.0, ky, 0.0);
         }
         // Depth-gradient tangents: the smaller one-sided difference (as the original HBAO does,
         // so a depth edge next to the pixel does not bend its tangent plane).
@@ -139,12 +172,12 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
           glm::dvec3 best = fallback;
           double bestLen = -1.0;
           const int ia = i + di, ja = j + dj, ib = i - di, jb = j - dj;
-          if (ia < w && ja < h && hit(ia, ja)) {
-            best = position(ia, ja) - P;
+          if (ia < w && ja < h && depthAt(ia, ja) > 0.0) {
+            best = position(ia, ja, depthAt(ia, ja)) - P;
             bestLen = glm::dot(best, best);
           }
-          if (ib >= 0 && jb >= 0 && hit(ib, jb)) {
-            const glm::dvec3 v2 = P - position(ib, jb);
+          if (ib >= 0 && jb >= 0 && depthAt(ib, jb) > 0.0) {
+            const glm::dvec3 v2 = P - position(ib, jb, depthAt(ib, jb));
             if (bestLen < 0.0 || glm::dot(v2, v2) < bestLen) best = v2;
           }
           return best;
@@ -163,13 +196,13 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
         if (s.tangent == HbaoTangent::kNormal) {
           glm::dvec3 n;
           if (s.normals == HbaoNormals::kGBuffer) {
-            n = glm::dvec3(g.nx(i * p.scale, j * p.scale), g.ny(i * p.scale, j * p.scale), g.nz(i * p.scale, j * p.scale));
+            n = glm::dvec3(g.nx(i * sc, j * sc), g.ny(i * sc, j * sc), g.nz(i * sc, j * sc));
           } else {
             n = glm::cross(du, dv);  // face normal from the screen-space derivatives of P
           }
           const double nLen = glm::length(n);
           const double nd = nLen > 0.0 ? glm::dot(n, dirRay) / nLen : 0.0;
-          // Intersecting the neighbouring rays with the tangent plane: dP/du = a - d (n.a)/(n.d).
+          // Intersecting the neighbouring rays with the tangent plane: dP/du = a - r (n.a)/(n.r).
           // Degenerate (n orthogonal to the ray, or no normal): keep the gradient tangents.
           if (std::isfinite(nLen) && nLen > 0.0 && std::abs(nd) > 1e-6 * glm::length(dirRay)) {
             const glm::dvec3 nn = n / nLen;
@@ -177,54 +210,48 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
             dv = av - dirRay * (glm::dot(nn, av) / glm::dot(nn, dirRay));
           }
         }
-        p.tux.At(i, j) = float(du.x);
-        p.tuy.At(i, j) = float(du.y);
-        p.tuz.At(i, j) = float(du.z);
-        p.tvx.At(i, j) = float(dv.x);
-        p.tvy.At(i, j) = float(dv.y);
-        p.tvz.At(i, j) = float(dv.z);
+        planes[0][i] = float(du.x);
+        planes[1][i] = float(du.y);
+        planes[2][i] = float(du.z);
+        planes[3][i] = float(dv.x);
+        planes[4][i] = float(dv.y);
+        planes[5][i] = float(dv.z);
         // Radius projected to the screen at this depth, clamped; below one pixel HBAO sees nothing.
-        double radiusPx = s.radiusWorld * cam.PixelsPerUnit(depth) * ppuScale;
+        double radiusPx = s.radiusWorld * cam.PixelsPerUnit(depth) / double(sc);
         radiusPx = std::min(radiusPx, maxRadiusPx);
-        p.step.At(i, j) = radiusPx >= 1.0 ? float(radiusPx / double(s.steps)) : 0.0f;
+        planes[6][i] = radiusPx >= 1.0 ? float(radiusPx / double(s.steps)) : 0.0f;
       }
     }
   });
-  if (s.offscreen == HbaoOffscreen::kClamp) p.depth.ReplicateEdges();
-  // S = ((kx i + cx) g, (ky j + cy) g, -depth) reproduces Camera::ViewPosition at the full-res
-  // pixel centre (s i + 0.5, s j + 0.5) of AO texel (i, j); g = depth (perspective) or 1.
-  p.perspective = perspective;
-  const double ex = perspective ? std::tan(0.5 * cam.yfovRad) * cam.Aspect() : 0.5 * cam.orthoHeight * cam.Aspect();
-  const double ey = perspective ? std::tan(0.5 * cam.yfovRad) : 0.5 * cam.orthoHeight;
-  p.kx = float(2.0 * p.scale / W * ex);
-  p.cx = float((1.0 / W - 1.0) * ex);
-  p.ky = float(-2.0 * p.scale / H * ey);
-  p.cy = float((1.0 - 1.0 / H) * ey);
+
   // Largest depth over footprint (kSinEpsilonUlps): constant for perspective, maxDepth / F for ortho.
   double maxDepth = 0.0;
   for (float z : p.depthAo.data) maxDepth = std::max(maxDepth, double(z));
-  const double depthPerFootprint = perspective ? double(H) / (2.0 * ey * p.scale) : maxDepth * H / (2.0 * ey * p.scale);
+  const double depthPerFootprint = perspective ? double(H) / (2.0 * ey * sc) : maxDepth * H / (2.0 * ey * sc);
   p.sinEpsilon = float(std::clamp(kSinEpsilonUlps * 0x1.0p-24 * (depthPerFootprint + 1.0), 1e-6, 1e-2));
 
   // Pattern tables: entry (x % N, y % N) has rotation in [0, 2 pi / Nd) and jitter in (0, 1].
   const int n = s.patternSize > 0 ? s.patternSize : 1;
   p.patternSize = n;
-  p.tableRowLen = RoundUp(w, 16);
+  p.tableRowLen = rowLen;
   const int nd = s.directions;
   p.dirCos.assign(std::size_t(n) * nd * p.tableRowLen, 0.0f);
   p.dirSin.assign(p.dirCos.size(), 0.0f);
   p.jitter.assign(std::size_t(n) * p.tableRowLen, 1.0f);
   for (int pj = 0; pj < n; ++pj) {
-    for (int x = 0; x < p.tableRowLen; ++x) {
-      const int entry = pj * n + x % n;
+    for (int e = 0; e < n; ++e) {
+      const int entry = pj * n + e;
       const double rot = s.patternSize > 0 ? PatternUniform(s.patternSeed, entry, 0) * 2.0 * kPi / nd : 0.0;
-      const double jit = s.patternSize > 0 ? 1.0 - PatternUniform(s.patternSeed, entry, 1) : 1.0;
-      p.jitter[std::size_t(pj) * p.tableRowLen + x] = float(jit);
+      const float jit = float(s.patternSize > 0 ? 1.0 - PatternUniform(s.patternSeed, entry, 1) : 1.0);
+      for (std::ptrdiff_t x = e; x < p.tableRowLen; x += n) p.jitter[std::size_t(pj) * p.tableRowLen + x] = jit;
       for (int dir = 0; dir < nd; ++dir) {
         const double theta = 2.0 * kPi * dir / nd + rot;
-        const std::size_t t = (std::size_t(pj) * nd + dir) * p.tableRowLen + x;
-        p.dirCos[t] = float(std::cos(theta));
-        p.dirSin[t] = float(std::sin(theta));
+        const float c = float(std::cos(theta)), sn = float(std::sin(theta));
+        const std::size_t t = (std::size_t(pj) * nd + dir) * p.tableRowLen;
+        for (std::ptrdiff_t x = e; x < p.tableRowLen; x += n) {
+          p.dirCos[t + x] = c;
+          p.dirSin[t + x] = sn;
+        }
       }
     }
   }
@@ -234,10 +261,6 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
       p.falloffTable[i] = float(1.0 - std::pow(double(i) / (kFalloffTableSize - 1), s.falloff.power));
   }
   return p;
-}
-
-void RunRows(std::int64_t rows, const std::function<void(int, int)>& body) {
-  ParallelFor(0, rows, kRowGrain, [&](std::int64_t a, std::int64_t b) { body(int(a), int(b)); });
 }
 
 Plane RunAo(const Prepared& p, const HbaoSettings& s) {
@@ -287,16 +310,17 @@ Plane RunAo(const Prepared& p, const HbaoSettings& s) {
     }
   }
   // The output shares the stride too (it is only written at the pixel's own offset).
-  std::vector<float> outData(std::size_t(a.stride) * std::size_t(p.height) + 16, 1.0f);
-  a.out = outData.data();
+  Padded out(p.width, p.height, 0, 0, a.stride);  // every row written up to RoundUp(width, 16)
+  a.out = out.Origin();
   const bool twin = s.implementation == HbaoImplementation::kScalarTwin;
   RunRows(p.height, [&](int y0, int y1) {
     if (twin) AoRowsScalar(a, y0, y1);
     else AoRowsSimd(a, y0, y1);
   });
   Plane result(p.width, p.height);
-  for (int y = 0; y < p.height; ++y)
-    std::memcpy(&result(0, y), outData.data() + std::ptrdiff_t(y) * a.stride, sizeof(float) * std::size_t(p.width));
+  RunRows(p.height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) std::memcpy(&result(0, y), out.Row(y), sizeof(float) * std::size_t(p.width));
+  });
   return result;
 }
 
@@ -338,7 +362,8 @@ Plane Upsample(const Plane& low, const Plane& lowDepth, const GBuffer& g, double
             const float spatial = wx[c] * wy[b];
             if (!(spatial > 0.0f)) continue;
             const float dd = k * dz;
-            const float w = spatial * ExpNegScalar(-(dd * dd));
+            const float e = -(dd * dd);
+            const float w = e >= kWeightCutoffArg ? spatial * ExpNegScalar(e) : 0.0f;
             if (!haveRef) {
               ref = aq;
               haveRef = true;
@@ -360,13 +385,18 @@ Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
   const int W = g.Width(), H = g.Height();
   const int r = s.blurRadius;
   const int apron = int(RoundUp(std::max(r, 1), 16));
-  Padded a(W, H, apron, 1.0f), b(W, H, apron, 1.0f), depth(W, H, apron, 0.0f);
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      a.At(x, y) = in(x, y);
-      depth.At(x, y) = IsHit(g, x, y) ? g.depth(x, y) : 0.0f;
+  Padded a(W, H, apron, apron), b(W, H, apron, apron), depth(W, H, apron, apron);
+  // Apron: AO 1 and depth 0 (= sky, weight 0), so no tap reaches outside the image.
+  RunRows(H + 2 * apron, [&](int r0, int r1) {
+    for (int rr = r0; rr < r1; ++rr) {
+      const int y = rr - apron;
+      float* rows[3] = {a.Row(y), b.Row(y), depth.Row(y)};
+      for (int q = 0; q < 3; ++q) std::fill(rows[q] - apron, rows[q] - apron + a.stride, q == 2 ? 0.0f : 1.0f);
+      if (y < 0 || y >= H) continue;
+      std::memcpy(rows[0], &in(0, y), sizeof(float) * std::size_t(W));
+      for (int x = 0; x < W; ++x) rows[2][x] = IsHit(g, x, y) ? g.depth(x, y) : 0.0f;
     }
-  }
+  });
   // Gaussian of sigma = (radius + 1) / 2, as in NVIDIA's HBAO blur (the kernel's edge at ~2 sigma).
   const double sigma = 0.5 * (r + 1);
   std::vector<float> spatial(std::size_t(r) + 1);
@@ -390,8 +420,12 @@ Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
     });
   }
   Plane out(W, H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) out(x, y) = std::min(std::max(a.At(x, y), 0.0f), 1.0f);
+  RunRows(H, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* row = a.Row(y);
+      for (int x = 0; x < W; ++x) out(x, y) = std::min(std::max(row[x], 0.0f), 1.0f);
+    }
+  });
   return out;
 }
 

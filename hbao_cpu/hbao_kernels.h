@@ -76,19 +76,22 @@ void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1);
 void BlurRowsSimd(const BlurKernelArgs& a, int y0, int y1);
 const char* SimdTargetName();  // the target HWY_DYNAMIC_DISPATCH picks now
 
-// exp(x) for x <= 0 by 2^(x log2 e) with a degree-7 Taylor polynomial for 2^f, f in [0,1)
-// (truncation error ln2^8/8! * 2 < 3e-6 relative); x < -87 is clamped to -87. The SIMD kernel evaluates the same operations.
+// exp(x) for x <= 0 by 2^(x log2 e) with a degree-5 Taylor polynomial for 2^f, f in [0,1)
+// (truncation error ln2^6/6! * 2 < 3.1e-4 relative: ample for filter weights, and cheap);
+// x < -87 is clamped to -87. The SIMD kernel evaluates the same operations, so both are equal.
 float ExpNegScalar(float x);
 
 constexpr float kLog2e = 1.44269504088896341f;
-// ln(2)^k / k!, k = 1..7: Taylor coefficients of 2^f = exp(f ln 2).
+// ln(2)^k / k!, k = 1..5: Taylor coefficients of 2^f = exp(f ln 2).
 constexpr float kExp2C1 = 0.693147180559945309f;
 constexpr float kExp2C2 = 0.240226506959100712f;
 constexpr float kExp2C3 = 0.0555041086648215800f;
 constexpr float kExp2C4 = 0.00961812910762847717f;
 constexpr float kExp2C5 = 0.00133335581464284434f;
-constexpr float kExp2C6 = 0.000154035303933816099f;
-constexpr float kExp2C7 = 0.0000152527338040598403f;
 constexpr float kExpMinArg = -87.0f;
+// Filter weights below exp(-40) = 4e-18 are set to 0: relative to the centre's weight 1 they are
+// invisible in float, and their products with AO differences would be denormal (a ~100x slower
+// path on x86) -- near-zero weights are the common case across depth edges.
+constexpr float kWeightCutoffArg = -40.0f;
 
 }  // namespace ao::hbao_detail

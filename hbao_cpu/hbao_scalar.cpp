@@ -14,9 +14,7 @@ float ExpNegScalar(float x) {
   const float y = xc * kLog2e;
   const float n = std::floor(y);
   const float f = y - n;
-  float p = kExp2C7;
-  p = p * f + kExp2C6;
-  p = p * f + kExp2C5;
+  float p = kExp2C5;
   p = p * f + kExp2C4;
   p = p * f + kExp2C3;
   p = p * f + kExp2C2;
@@ -147,16 +145,16 @@ void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
         a.dst[c] = a0;
         continue;
       }
-      const float invZ = 1.0f / z0;
+      const float kz = a.sharpness * (1.0f / z0);
       float sumW = 1.0f;
       float sumWa = 0.0f;
       for (int o = -a.radius; o <= a.radius; ++o) {
         if (o == 0) continue;
         const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
         const float z = a.depth[s];
-        const float dd = a.sharpness * (z - z0) * invZ;
+        const float dd = (z - z0) * kz;
         const float e = -(a.spatial[o < 0 ? -o : o] + dd * dd);
-        const float w = z > 0.0f ? ExpNegScalar(e) : 0.0f;
+        const float w = (z > 0.0f && e >= kWeightCutoffArg) ? ExpNegScalar(e) : 0.0f;
         sumW = sumW + w;
         sumWa = sumWa + w * (a.src[s] - a0);
       }

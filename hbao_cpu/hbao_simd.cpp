@@ -21,9 +21,7 @@ HWY_INLINE V ExpNeg(D d, V x) {
   const V y = hn::Mul(xc, hn::Set(d, kLog2e));
   const V n = hn::Floor(y);
   const V f = hn::Sub(y, n);
-  V p = hn::Set(d, kExp2C7);
-  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C6));
-  p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C5));
+  V p = hn::Set(d, kExp2C5);
   p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C4));
   p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C3));
   p = hn::Add(hn::Mul(p, f), hn::Set(d, kExp2C2));
@@ -33,9 +31,9 @@ HWY_INLINE V ExpNeg(D d, V x) {
   return hn::Mul(p, hn::BitCast(d, bits));
 }
 
-template <class D, class V>
+template <int kFalloff, class D, class V>
 HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2) {
-  switch (a.falloff) {
+  switch (kFalloff) {
     case kFalloffQuadratic: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(h2, hn::Set(d, a.invRadius2)));
     case kFalloffLinear: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(hn::Sqrt(h2), hn::Set(d, a.invRadius)));
     case kFalloffTable: {
@@ -54,7 +52,9 @@ HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2) {
 }
 
 // See AoRowsScalar for the equations (Bavoil, Sainz, Dimitrov 2008, eq. 3 and section 3.3).
-void AoRows(const AoKernelArgs& a, int y0, int y1) {
+// Instantiated per projection and falloff so the inner loop has no data-independent branches.
+template <bool kPerspective, int kFalloff>
+void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
   const hn::ScalableTag<float> d;
   const hn::RebindToSigned<decltype(d)> di;
   using V = hn::Vec<decltype(d)>;
@@ -81,8 +81,8 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
       }
       const auto xi = hn::Add(hn::Iota(di, 0), hn::Set(di, x));
       const V depth = hn::LoadU(d, a.depth + c);
-      const V rx = a.perspective ? hn::Add(hn::Mul(kx, hn::ConvertTo(d, xi)), kcx) : zero;
-      const V ry = a.perspective ? hn::Add(hn::Mul(ky, hn::ConvertTo(d, yi)), kcy) : zero;
+      const V rx = kPerspective ? hn::Add(hn::Mul(kx, hn::ConvertTo(d, xi)), kcx) : zero;
+      const V ry = kPerspective ? hn::Add(hn::Mul(ky, hn::ConvertTo(d, yi)), kcy) : zero;
       const V tux = hn::LoadU(d, a.tux + c), tuy = hn::LoadU(d, a.tuy + c), tuz = hn::LoadU(d, a.tuz + c);
       const V tvx = hn::LoadU(d, a.tvx + c), tvy = hn::LoadU(d, a.tvy + c), tvz = hn::LoadU(d, a.tvz + c);
       const V jit = hn::LoadU(d, a.jitter + std::ptrdiff_t(patternRow) * a.tableRowLen + x);
@@ -106,7 +106,7 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
           const auto oy = hn::ConvertTo(di, hn::Floor(hn::Add(half, hn::Mul(r, ds))));
           const auto idx = hn::Add(hn::Add(hn::Mul(oy, strideV), ox), hn::Iota(di, 0));
           const V sd = hn::GatherIndex(d, base, idx);
-          const V sg = a.perspective ? sd : one;
+          const V sg = kPerspective ? sd : one;
           const V fox = hn::ConvertTo(d, ox), foy = hn::ConvertTo(d, oy);
           const V dz = hn::Sub(sd, depth);
           const V hx = hn::Add(hn::Mul(hn::Mul(kx, fox), sg), hn::Mul(rx, dz));
@@ -121,7 +121,7 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
           const V elevation = hn::Add(hn::Sub(sinh, hn::Div(qz, hn::Sqrt(q2))), sinT);
           const auto valid = hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)),
                                      hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
-          const V w = Falloff(d, a, h2);
+          const V w = Falloff<kFalloff>(d, a, h2);
           wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(elevation, sinH))), wao);
           sinH = hn::IfThenElse(valid, elevation, sinH);
         }
@@ -134,6 +134,19 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
   }
 }
 
+void AoRows(const AoKernelArgs& a, int y0, int y1) {
+  switch (a.falloff + (a.perspective ? 0 : 4)) {
+    case kFalloffNone: return AoRowsT<true, kFalloffNone>(a, y0, y1);
+    case kFalloffQuadratic: return AoRowsT<true, kFalloffQuadratic>(a, y0, y1);
+    case kFalloffLinear: return AoRowsT<true, kFalloffLinear>(a, y0, y1);
+    case kFalloffTable: return AoRowsT<true, kFalloffTable>(a, y0, y1);
+    case 4 + kFalloffNone: return AoRowsT<false, kFalloffNone>(a, y0, y1);
+    case 4 + kFalloffQuadratic: return AoRowsT<false, kFalloffQuadratic>(a, y0, y1);
+    case 4 + kFalloffLinear: return AoRowsT<false, kFalloffLinear>(a, y0, y1);
+    default: return AoRowsT<false, kFalloffTable>(a, y0, y1);
+  }
+}
+
 // See BlurRowsScalar (cross-bilateral blur, one axis).
 void BlurRows(const BlurKernelArgs& a, int y0, int y1) {
   const hn::ScalableTag<float> d;
@@ -142,6 +155,7 @@ void BlurRows(const BlurKernelArgs& a, int y0, int y1) {
   const std::ptrdiff_t stride = a.stride;
   const std::ptrdiff_t step = a.vertical ? stride : 1;
   const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), k = hn::Set(d, a.sharpness);
+  const V cutoff = hn::Set(d, kWeightCutoffArg);
   for (int y = y0; y < y1; ++y) {
     for (int x = 0; x < a.width; x += lanes) {
       const std::ptrdiff_t c = std::ptrdiff_t(y) * stride + x;
@@ -149,15 +163,15 @@ void BlurRows(const BlurKernelArgs& a, int y0, int y1) {
       const V z0raw = hn::LoadU(d, a.depth + c);
       const auto centre = hn::Gt(z0raw, zero);
       const V z0 = hn::IfThenElse(centre, z0raw, one);  // keeps sky lanes finite; discarded below
-      const V invZ = hn::Div(one, z0);
+      const V kz = hn::Mul(k, hn::Div(one, z0));
       V sumW = one, sumWa = zero;
       for (int o = -a.radius; o <= a.radius; ++o) {
         if (o == 0) continue;
         const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
         const V z = hn::LoadU(d, a.depth + s);
-        const V dd = hn::Mul(hn::Mul(k, hn::Sub(z, z0)), invZ);
+        const V dd = hn::Mul(hn::Sub(z, z0), kz);
         const V e = hn::Neg(hn::Add(hn::Set(d, a.spatial[o < 0 ? -o : o]), hn::Mul(dd, dd)));
-        const V w = hn::IfThenElseZero(hn::Gt(z, zero), ExpNeg(d, e));
+        const V w = hn::IfThenElseZero(hn::And(hn::Gt(z, zero), hn::Ge(e, cutoff)), ExpNeg(d, e));
         sumW = hn::Add(sumW, w);
         sumWa = hn::Add(sumWa, hn::Mul(w, hn::Sub(hn::LoadU(d, a.src + s), a0)));
       }
