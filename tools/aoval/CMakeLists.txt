@@ -1,4 +1,9 @@
 # The aoval command-line tool: one file per subcommand.
+# Manifest-to-settings resolution, shared by the commands and the cross-module tests.
+add_library(aoval_settings STATIC settings.cpp)
+target_include_directories(aoval_settings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aoval_settings PUBLIC ao_core ao_reference ao_hbao)
+
 add_executable(aoval
   main.cpp
   cmd_gbuffer.cpp
@@ -10,6 +15,5 @@ add_executable(aoval
   cmd_sweep.cpp
   cmd_hbao.cpp
   cmd_run.cpp
-  settings.cpp
 )
-target_link_libraries(aoval PRIVATE ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
+target_link_libraries(aoval PRIVATE aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
