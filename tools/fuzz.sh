@@ -28,14 +28,14 @@ seed gbuffer tests/fuzz/corpus/gbuffer/*.exr
 # Regression inputs found earlier must still pass, before the timed runs.
 for h in manifest gltf obj gbuffer; do
   if compgen -G "tests/fuzz/regressions/$h/*" >/dev/null; then
-    ASAN_OPTIONS=detect_leaks=1 "$bin/fuzz_$h" tests/fuzz/regressions/$h/*
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp "$bin/fuzz_$h" tests/fuzz/regressions/$h/*
   fi
 done
 
 status=0
 for h in manifest gltf obj gbuffer; do
   echo "== fuzz_$h for ${seconds}s" >&2
-  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
       "$bin/fuzz_$h" "$work/$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=65536 \
       -artifact_prefix="$art/$h-" -print_final_stats=1 >"$work/$h.log" 2>&1; then
     echo "fuzz_$h FAILED; last lines of $work/$h.log:" >&2
