@@ -1,6 +1,6 @@
 set_property(DIRECTORY PROPERTY LABELS report)
 ao_add_gtest(report_unit_test KIND unit
-  SOURCES metrics_test.cpp regions_test.cpp check_test.cpp report_test.cpp
+  SOURCES metrics_test.cpp regions_test.cpp check_test.cpp report_test.cpp sweep_test.cpp
   LIBS ao_report)
 # The CLI tests run the aoval executable.
 add_dependencies(report_unit_test aoval)

@@ -8,6 +8,7 @@ add_library(ao_report STATIC
   svg_plot.cpp
   report_writers.cpp
   xml_util.cpp
+  sweep.cpp
 )
 target_include_directories(ao_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ao_report PUBLIC ao_core PRIVATE OpenImageIO::OpenImageIO)

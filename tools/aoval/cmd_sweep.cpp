@@ -1,0 +1,179 @@
+// `aoval sweep CONFIG --out DIR [--shard k/N]` and `aoval sweep merge SHARD_DIR... --out DIR`:
+// HBAO parameter grid and reference spp ladder against a converged reference (issue 5 item 3).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "ao/core/ao_definition.h"
+#include "ao/core/manifest.h"
+#include "ao/core/run_record.h"
+#include "ao/hbao/hbao.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+#include "ao/report/compare.h"
+#include "ao/report/layout.h"
+#include "ao/report/sweep.h"
+#include "commands.h"
+
+namespace ao::cli {
+namespace {
+
+struct SweepOptions {
+  std::string config;
+  std::string out;
+  std::string shard = "0/1";
+  std::vector<std::string> mergeDirs;
+  std::string mergeOut;
+};
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+void WriteSweepOutputs(const std::string& dir, const nlohmann::json& sweep) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) throw Error(fmt::format("{}: cannot create the output folder", dir));
+  WriteJson((std::filesystem::path(dir) / report::kSweepFile).string(), sweep);
+  WriteTextFile((std::filesystem::path(dir) / "sweep.csv").string(), report::SweepCsv(sweep));
+}
+
+ReferenceSettings RefSettings(const AoDefinition& def, std::int64_t spp, std::uint64_t seed) {
+  ReferenceSettings s;
+  s.definition = def;
+  s.spp = spp;
+  s.seed = seed;
+  // A round may not exceed the sample count; both stay multiples of the 8 replicates.
+  s.batchSpp = int(std::min<std::int64_t>(64, (spp + 7) / 8 * 8));
+  return s;
+}
+
+int RunSweep(const SweepOptions& o) {
+  const report::SweepConfig c = report::ParseSweepConfig(ReadJson(o.config), o.config);
+  const auto [shardIndex, shardCount] = report::ParseShard(o.shard);
+  std::optional<std::array<int, 2>> res;
+  if (!c.resolution.empty()) res = std::array<int, 2>{c.resolution[0], c.resolution[1]};
+  const ResolvedScene scene = ResolveScene(ManifestFromArgument(c.scene), res);
+  const RayScene rays(scene.scene, scene.manifest.effects);
+  PrimaryHits hits;
+  const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);
+  const double defaultRadius = scene.manifest.ao.radius.value_or(scene.defaultRadiusWorld);
+
+  const std::vector<report::SweepPoint> grid = report::EnumerateGrid(c);
+  std::map<std::string, AoImage> converged;
+  nlohmann::json floors = nlohmann::json::object();
+  std::vector<nlohmann::json> records;
+  for (const report::SweepPoint& p : grid) {
+    if (p.index % shardCount != shardIndex) continue;
+    const double radius = p.radius > 0 ? p.radius : defaultRadius;
+    const double biasRad = p.angleBiasDeg * kDegToRad;
+    const AoDefinition def = c.definition == "hbao" ? PresetHbao(radius, biasRad) : PresetCosine(radius);
+    const std::string key = report::NoiseFloorKey(radius, p.angleBiasDeg);
+    if (!converged.count(key)) {
+      fmt::print("sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
+      std::fflush(stdout);
+      ReferenceResult r = ComputeReference(rays, hits, scene.camera, RefSettings(def, c.convergedSpp, c.seed));
+      double sum = 0;
+      std::int64_t n = 0;
+      for (std::size_t i = 0; i < r.image.stdError.data.size(); ++i)
+        if (gbuffer.id.data[i] >= 0) sum += double(r.image.stdError.data[i]) * r.image.stdError.data[i], ++n;
+      floors[key] = n ? std::sqrt(sum / double(n)) : 0.0;
+      converged[key] = std::move(r.image);
+    }
+    std::vector<double> times;
+    AoImage test;
+    if (p.kind == "hbao") {
+      HbaoSettings s;
+      s.directions = p.directions;
+      s.steps = p.steps;
+      s.radiusWorld = radius;
+      s.angleBiasRad = biasRad;
+      s.resolution = ParseHbaoResolution(p.resolution);
+      if (!p.blur) s.blurRadius = 0;
+      for (int i = 0; i < c.warmup; ++i) RunHbao(gbuffer, s);
+      for (int i = 0; i < c.repeats; ++i) {
+        const double t0 = NowMs();
+        HbaoResult r = RunHbao(gbuffer, s);
+        times.push_back(NowMs() - t0);
+        if (i == 0) test.accessibility = std::move(r.accessibility);
+      }
+    } else {
+      // The ladder uses another seed than the converged reference, so their noise is independent.
+      for (int i = 0; i < c.referenceRepeats; ++i) {
+        ReferenceResult r = ComputeReference(rays, hits, scene.camera, RefSettings(def, p.spp, c.seed + 1));
+        times.push_back(r.stats.timeMs);
+        if (i == 0) test = std::move(r.image);
+      }
+    }
+    report::CompareSettings cs;
+    cs.regions.radiusWorld = radius;
+    report::CompareLabels labels;
+    labels.scene = c.scene;
+    labels.testName = p.kind;
+    labels.referenceName = "converged reference";
+    const report::Comparison cmp = report::Compare(test, converged[key], &gbuffer, cs, labels);
+    nlohmann::json rec = report::PointJson(p);
+    rec["radius"] = radius;
+    const auto [median, spread] = report::MedianAndSpread(times);
+    rec["time_ms"] = median;
+    rec["time_ms_spread"] = spread;
+    const nlohmann::json all = report::StatsJson(cmp.All().stats);
+    for (const char* k : {"rmse", "mae", "bias", "p99_abs", "psnr_db", "ssim", "noise_aware_mse", "noise_aware_mse_se"})
+      if (all.contains(k)) rec[k] = all[k];
+    for (const report::RegionMetrics& m : cmp.regions)
+      if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
+    fmt::print("sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index, p.kind == "hbao"
+                   ? fmt::format("{}d x {}s {}{}", p.directions, p.steps, p.resolution, p.blur ? " blur" : "")
+                   : fmt::format("{} spp", p.spp),
+               median, c.metric, rec.value(c.metric, 0.0));
+    std::fflush(stdout);
+    records.push_back(std::move(rec));
+  }
+  nlohmann::json sweep = report::AssembleSweep(c, records, floors, {shardIndex, shardCount}, int(grid.size()));
+  // The model path lets the report print the model's credit line (LICENSE.md beside it).
+  if (!scene.manifest.model.empty()) sweep["model"] = scene.manifest.model;
+  WriteSweepOutputs(o.out, sweep);
+  fmt::print("sweep: wrote {}/{} ({} of {} points)\n", o.out, report::kSweepFile, records.size(), grid.size());
+  return 0;
+}
+
+int RunMerge(const SweepOptions& o) {
+  std::vector<nlohmann::json> shards;
+  std::vector<std::string> paths;
+  for (const std::string& d : o.mergeDirs) {
+    std::error_code ec;
+    const std::string p = std::filesystem::is_directory(d, ec) ? (std::filesystem::path(d) / report::kSweepFile).string() : d;
+    shards.push_back(ReadJson(p));
+    paths.push_back(p);
+  }
+  nlohmann::json merged = report::MergeSweeps(shards, paths);
+  if (shards.front().contains("model")) merged["model"] = shards.front()["model"];
+  WriteSweepOutputs(o.mergeOut, merged);
+  fmt::print("sweep merge: wrote {}/{} from {} shard(s)\n", o.mergeOut, report::kSweepFile, shards.size());
+  return 0;
+}
+
+}  // namespace
+
+void AddSweepCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
+  auto opt = std::make_shared<SweepOptions>();
+  CLI::App* sub = app.add_subcommand("sweep", "Time-versus-error sweep of HBAO parameters and the reference's spp ladder");
+  sub->add_option("config", opt->config, "Sweep config JSON (reports/sweeps/*.json; format in docs/report.md)");
+  sub->add_option("--out", opt->out, "Output folder: sweep.json and sweep.csv");
+  sub->add_option("--shard", opt->shard, "Run only grid points with index mod N == k (k/N, default 0/1)");
+  CLI::App* merge = sub->add_subcommand("merge", "Join shard folders into what the unsharded sweep writes");
+  merge->add_option("shards", opt->mergeDirs, "Shard output folders (or their sweep.json files)")->required();
+  merge->add_option("--out", opt->mergeOut, "Output folder")->required();
+  merge->callback([opt, &run] { run = [opt] { return RunMerge(*opt); }; });
+  sub->callback([opt, sub, &run] {
+    if (sub->got_subcommand("merge")) return;
+    if (opt->config.empty() || opt->out.empty()) throw CLI::ValidationError("sweep", "needs CONFIG and --out DIR");
+    run = [opt] { return RunSweep(*opt); };
+  });
+}
+
+}  // namespace ao::cli

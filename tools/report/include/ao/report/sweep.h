@@ -1,0 +1,91 @@
+// Parameter sweeps (issue 5 item 3) without the renderers: config parsing, the grid and its
+// deterministic sharding, assembling sweep.json (Pareto front, equal-error comparisons), merging
+// shards, CSV. `aoval sweep` (tools/aoval/cmd_sweep.cpp) runs HBAO and the reference per point.
+//
+// Config (JSON, reports/sweeps/*.json; unknown keys are errors):
+//   { "scene": "builtin:crease",            SCENE argument; relative paths resolve against the config
+//     "resolution": [320, 240],             optional override of the scene's
+//     "definition": "hbao",                 reference definition: "hbao" (default) | "cosine"
+//     "metric": "rmse",                     error axis of the curves: rmse | mae | p99_abs | noise_aware_mse
+//     "hbao": { "directions": [4, 8], "steps": [4, 8], "resolution": ["half", "full"],
+//               "blur": [true, false], "radius": [1.0], "angle_bias_deg": [0] },
+//                                           radius optional (default: the scene's AO radius)
+//     "reference": { "spp": [8, 32, 128], "converged_spp": 2048, "seed": 1 },
+//     "timing": { "warmup": 1, "repeats": 5, "reference_repeats": 1 } }
+//
+// Grid: HBAO points first, in nested order radius, angle bias, resolution, blur, steps, directions
+// (directions fastest), then the reference ladder per (radius, angle bias), spp fastest. Point i
+// belongs to shard i mod N (`--shard k/N` runs the points with i mod N == k).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ao::report {
+
+struct SweepConfig {
+  nlohmann::json source;         // the config as parsed (recorded in sweep.json)
+  std::string scene;             // resolved SCENE argument
+  std::vector<int> resolution;   // empty or {w, h}
+  std::string definition = "hbao";
+  std::string metric = "rmse";
+  std::vector<int> directions{6}, steps{6};
+  std::vector<std::string> hbaoResolution{"half"};
+  std::vector<bool> blur{true};
+  std::vector<double> radius;    // empty: the scene's default
+  std::vector<double> angleBiasDeg{0.0};
+  std::vector<std::int64_t> spp{16, 64, 256};
+  std::int64_t convergedSpp = 2048;
+  std::uint64_t seed = 1;
+  int warmup = 1, repeats = 5, referenceRepeats = 1;
+};
+
+// Throws ao::Error naming `path` and the key on unknown keys, wrong types or out-of-range values.
+SweepConfig ParseSweepConfig(const nlohmann::json& json, const std::string& path);
+
+struct SweepPoint {
+  int index = 0;
+  std::string kind;          // "hbao" | "reference"
+  double radius = 0;         // world units; 0 = the scene's default (resolved by the runner)
+  double angleBiasDeg = 0;
+  int directions = 0, steps = 0;   // hbao
+  std::string resolution;          // hbao: "full" | "half"
+  bool blur = false;               // hbao
+  std::int64_t spp = 0;            // reference
+};
+std::vector<SweepPoint> EnumerateGrid(const SweepConfig& config);
+
+// Key of a (radius, angle bias) combination in sweep.json's "noise_floors".
+std::string NoiseFloorKey(double radiusWorld, double angleBiasDeg);
+
+// Parses "k/N" (0 <= k < N); throws ao::Error.
+std::pair<int, int> ParseShard(const std::string& text);
+
+// The point's parameters as JSON (the keys of a sweep.json entry except results and times).
+nlohmann::json PointJson(const SweepPoint& p);
+
+// sweep.json from per-point records (PointJson + "time_ms", "time_ms_spread" + metrics), in any
+// order: sorted by index, split into "hbao" and "reference", with "pareto_hbao" (indices of HBAO
+// points no other HBAO point beats in both time and error, by time) and "equal_error" (per Pareto
+// point, the reference time for the same error by log-log interpolation along its ladder).
+// `noiseFloors`: {NoiseFloorKey(radius, bias): rms stderr of the converged reference}. Pure function: the
+// same records give the same bytes. `shard` = {k, N} adds a "shard" key (omitted for 0/1).
+nlohmann::json AssembleSweep(const SweepConfig& config, const std::vector<nlohmann::json>& records,
+                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize);
+
+// Joins shard outputs (each an AssembleSweep result with a "shard" key) into what the unsharded
+// run writes. Throws ao::Error naming the file when configs differ, a shard is missing or
+// duplicated, or a point is missing.
+nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths);
+
+// One line per point: index,kind,directions,steps,resolution,blur,radius,angle_bias_deg,spp,
+// time_ms,time_ms_spread,rmse,mae,bias,p99_abs,ssim,noise_aware_mse.
+std::string SweepCsv(const nlohmann::json& sweep);
+
+// Median and spread (half the range) of repeated timings; {0, 0} when empty.
+std::pair<double, double> MedianAndSpread(std::vector<double> timesMs);
+
+}  // namespace ao::report

@@ -1,0 +1,318 @@
+// Sweep bookkeeping: config, grid, shards, Pareto front, equal-error comparisons, merge, CSV.
+#include "ao/report/sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "ao/core/error.h"
+
+namespace ao::report {
+namespace {
+
+void OnlyKeys(const nlohmann::json& obj, const std::set<std::string>& allowed, const std::string& path, const std::string& where) {
+  if (!obj.is_object()) throw Error(fmt::format("{}: {} must be an object", path, where.empty() ? "the config" : where));
+  for (const auto& [k, v] : obj.items())
+    if (!allowed.count(k)) throw Error(fmt::format("{}: {}{}: unknown key", path, where.empty() ? "" : where + ".", k));
+}
+
+template <class T>
+std::vector<T> List(const nlohmann::json& obj, const char* key, const std::string& path, const std::string& where,
+                    std::vector<T> fallback) {
+  if (!obj.contains(key)) return fallback;
+  const nlohmann::json& v = obj[key];
+  const std::string name = where + "." + key;
+  if (!v.is_array() || v.empty()) throw Error(fmt::format("{}: {}: must be a non-empty array", path, name));
+  std::vector<T> out;
+  for (const auto& e : v) {
+    try {
+      out.push_back(e.get<T>());
+    } catch (const nlohmann::json::exception&) {
+      throw Error(fmt::format("{}: {}: element {} has the wrong type", path, name, e.dump()));
+    }
+  }
+  return out;
+}
+
+double Num(const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; }
+
+}  // namespace
+
+SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
+  OnlyKeys(j, {"scene", "resolution", "definition", "metric", "hbao", "reference", "timing", "description"}, path, "");
+  SweepConfig c;
+  c.source = j;
+  if (!j.contains("scene") || !j["scene"].is_string()) throw Error(fmt::format("{}: scene: missing string", path));
+  c.scene = j["scene"].get<std::string>();
+  if (c.scene.rfind("builtin:", 0) != 0 && std::filesystem::path(c.scene).is_relative())
+    c.scene = (std::filesystem::path(path).parent_path() / c.scene).lexically_normal().string();
+  c.resolution = List<int>(j, "resolution", path, "", {});
+  if (!c.resolution.empty() && (c.resolution.size() != 2 || c.resolution[0] < 1 || c.resolution[1] < 1))
+    throw Error(fmt::format("{}: resolution: must be [width, height] >= 1", path));
+  if (j.contains("definition")) c.definition = j["definition"].is_string() ? j["definition"].get<std::string>() : "";
+  if (c.definition != "hbao" && c.definition != "cosine")
+    throw Error(fmt::format("{}: definition: must be \"hbao\" or \"cosine\"", path));
+  if (j.contains("metric")) c.metric = j["metric"].is_string() ? j["metric"].get<std::string>() : "";
+  if (c.metric != "rmse" && c.metric != "mae" && c.metric != "p99_abs" && c.metric != "noise_aware_mse")
+    throw Error(fmt::format("{}: metric: must be rmse, mae, p99_abs or noise_aware_mse", path));
+  const nlohmann::json h = j.contains("hbao") ? j["hbao"] : nlohmann::json::object();
+  OnlyKeys(h, {"directions", "steps", "resolution", "blur", "radius", "angle_bias_deg"}, path, "hbao");
+  c.directions = List<int>(h, "directions", path, "hbao", c.directions);
+  c.steps = List<int>(h, "steps", path, "hbao", c.steps);
+  c.hbaoResolution = List<std::string>(h, "resolution", path, "hbao", c.hbaoResolution);
+  c.blur = List<bool>(h, "blur", path, "hbao", c.blur);
+  c.radius = List<double>(h, "radius", path, "hbao", {});
+  c.angleBiasDeg = List<double>(h, "angle_bias_deg", path, "hbao", c.angleBiasDeg);
+  for (int v : c.directions)
+    if (v < 1 || v > 256) throw Error(fmt::format("{}: hbao.directions: {} is outside [1, 256]", path, v));
+  for (int v : c.steps)
+    if (v < 1 || v > 1024) throw Error(fmt::format("{}: hbao.steps: {} is outside [1, 1024]", path, v));
+  for (const std::string& v : c.hbaoResolution)
+    if (v != "full" && v != "half") throw Error(fmt::format("{}: hbao.resolution: \"{}\" is not full or half", path, v));
+  for (double v : c.radius)
+    if (!(v > 0) || !std::isfinite(v)) throw Error(fmt::format("{}: hbao.radius: {} is not a finite value > 0", path, v));
+  for (double v : c.angleBiasDeg)
+    if (!(v >= 0 && v < 90)) throw Error(fmt::format("{}: hbao.angle_bias_deg: {} is outside [0, 90)", path, v));
+  const nlohmann::json r = j.contains("reference") ? j["reference"] : nlohmann::json::object();
+  OnlyKeys(r, {"spp", "converged_spp", "seed"}, path, "reference");
+  c.spp = List<std::int64_t>(r, "spp", path, "reference", c.spp);
+  for (std::int64_t v : c.spp)
+    if (v < 8) throw Error(fmt::format("{}: reference.spp: {} is below 8 (the reference's replicate count)", path, v));
+  if (r.contains("converged_spp")) {
+    if (!r["converged_spp"].is_number_integer() || r["converged_spp"].get<std::int64_t>() < 8)
+      throw Error(fmt::format("{}: reference.converged_spp: must be an integer >= 8", path));
+    c.convergedSpp = r["converged_spp"].get<std::int64_t>();
+  }
+  if (r.contains("seed")) {
+    if (!r["seed"].is_number_unsigned()) throw Error(fmt::format("{}: reference.seed: must be an integer >= 0", path));
+    c.seed = r["seed"].get<std::uint64_t>();
+  }
+  const nlohmann::json t = j.contains("timing") ? j["timing"] : nlohmann::json::object();
+  OnlyKeys(t, {"warmup", "repeats", "reference_repeats"}, path, "timing");
+  auto intIn = [&](const char* key, int& out, int lo, int hi) {
+    if (!t.contains(key)) return;
+    if (!t[key].is_number_integer() || t[key].get<int>() < lo || t[key].get<int>() > hi)
+      throw Error(fmt::format("{}: timing.{}: must be an integer in [{}, {}]", path, key, lo, hi));
+    out = t[key].get<int>();
+  };
+  intIn("warmup", c.warmup, 0, 100);
+  intIn("repeats", c.repeats, 1, 1000);
+  intIn("reference_repeats", c.referenceRepeats, 1, 100);
+  return c;
+}
+
+std::string NoiseFloorKey(double radiusWorld, double angleBiasDeg) {
+  return fmt::format("radius {:g}, bias {:g} deg", radiusWorld, angleBiasDeg);
+}
+
+std::vector<SweepPoint> EnumerateGrid(const SweepConfig& c) {
+  std::vector<SweepPoint> pts;
+  const std::vector<double> radii = c.radius.empty() ? std::vector<double>{0.0} : c.radius;
+  for (double r : radii)
+    for (double b : c.angleBiasDeg)
+      for (const std::string& res : c.hbaoResolution)
+        for (bool blur : c.blur)
+          for (int s : c.steps)
+            for (int d : c.directions) {
+              SweepPoint p;
+              p.index = int(pts.size());
+              p.kind = "hbao";
+              p.radius = r, p.angleBiasDeg = b, p.resolution = res, p.blur = blur, p.steps = s, p.directions = d;
+              pts.push_back(p);
+            }
+  for (double r : radii)
+    for (double b : c.angleBiasDeg)
+      for (std::int64_t spp : c.spp) {
+        SweepPoint p;
+        p.index = int(pts.size());
+        p.kind = "reference";
+        p.radius = r, p.angleBiasDeg = b, p.spp = spp;
+        pts.push_back(p);
+      }
+  return pts;
+}
+
+std::pair<int, int> ParseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  int k = -1, n = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t used = 0;
+    k = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("junk");
+    n = std::stoi(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument("junk");
+  } catch (const std::exception&) {
+    throw Error(fmt::format("--shard {}: expected k/N, e.g. 0/4", text));
+  }
+  if (n < 1 || k < 0 || k >= n) throw Error(fmt::format("--shard {}: needs 0 <= k < N", text));
+  return {k, n};
+}
+
+nlohmann::json PointJson(const SweepPoint& p) {
+  nlohmann::json j = {{"index", p.index}, {"kind", p.kind}, {"radius", p.radius}, {"angle_bias_deg", p.angleBiasDeg}};
+  if (p.kind == "hbao") {
+    j["directions"] = p.directions;
+    j["steps"] = p.steps;
+    j["resolution"] = p.resolution;
+    j["blur"] = p.blur;
+  } else {
+    j["spp"] = p.spp;
+  }
+  return j;
+}
+
+std::pair<double, double> MedianAndSpread(std::vector<double> t) {
+  if (t.empty()) return {0.0, 0.0};
+  std::sort(t.begin(), t.end());
+  const std::size_t n = t.size();
+  const double median = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
+  return {median, 0.5 * (t.back() - t.front())};
+}
+
+nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::json>& recordsIn, const nlohmann::json& noiseFloors,
+                             std::pair<int, int> shard, int gridSize) {
+  std::vector<nlohmann::json> records = recordsIn;
+  std::sort(records.begin(), records.end(),
+            [](const nlohmann::json& a, const nlohmann::json& b) { return a["index"].get<int>() < b["index"].get<int>(); });
+  nlohmann::json hbao = nlohmann::json::array(), ref = nlohmann::json::array();
+  for (const nlohmann::json& r : records) (r["kind"] == "hbao" ? hbao : ref).push_back(r);
+  const std::string& m = c.metric;
+
+  // Pareto front of the HBAO points (per radius/bias combination): no other point of the same
+  // combination is at most as slow and at most as wrong, and strictly better in one.
+  nlohmann::json pareto = nlohmann::json::array();
+  std::vector<const nlohmann::json*> front;
+  for (const nlohmann::json& a : hbao) {
+    bool dominated = false;
+    for (const nlohmann::json& b : hbao) {
+      if (&a == &b || Num(a, "radius") != Num(b, "radius") || Num(a, "angle_bias_deg") != Num(b, "angle_bias_deg")) continue;
+      const double ta = Num(a, "time_ms"), tb = Num(b, "time_ms"), ea = Num(a, m.c_str()), eb = Num(b, m.c_str());
+      if (tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
+    }
+    if (!dominated) front.push_back(&a);
+  }
+  std::stable_sort(front.begin(), front.end(),
+                   [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "time_ms") < Num(*b, "time_ms"); });
+  for (const nlohmann::json* p : front) pareto.push_back((*p)["index"]);
+
+  // Equal error: the reference time for the same error, interpolating log(time) linearly in
+  // log(error) between the ladder's neighbouring points (the ladder sorted by spp).
+  nlohmann::json equal = nlohmann::json::array();
+  for (const nlohmann::json* p : front) {
+    std::vector<const nlohmann::json*> ladder;
+    for (const nlohmann::json& r : ref)
+      if (Num(r, "radius") == Num(*p, "radius") && Num(r, "angle_bias_deg") == Num(*p, "angle_bias_deg")) ladder.push_back(&r);
+    std::stable_sort(ladder.begin(), ladder.end(),
+                     [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "spp") < Num(*b, "spp"); });
+    const double e = Num(*p, m.c_str()), t = Num(*p, "time_ms");
+    const std::string who = fmt::format("HBAO {}d x {}s {}{}", int(Num(*p, "directions")), int(Num(*p, "steps")),
+                                        (*p)["resolution"].get<std::string>(), (*p)["blur"].get<bool>() ? " blur" : "");
+    nlohmann::json entry = {{"hbao_index", (*p)["index"]}, {"error", e}, {"hbao_time_ms", t}};
+    std::string text;
+    if (ladder.empty() || !(e > 0)) continue;
+    if (e >= Num(*ladder.front(), m.c_str())) {
+      entry["reference_time_ms_at_most"] = Num(*ladder.front(), "time_ms");
+      text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer's cheapest ladder point ({} spp, {:.3g} ms) is "
+                         "already at least as accurate",
+                         who, m, e, t, int64_t(Num(*ladder.front(), "spp")), Num(*ladder.front(), "time_ms"));
+    } else if (e < Num(*ladder.back(), m.c_str())) {
+      entry["reference_time_ms_at_least"] = Num(*ladder.back(), "time_ms");
+      text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs more than {:.3g} ms ({} spp, the ladder's end)",
+                         who, m, e, t, Num(*ladder.back(), "time_ms"), int64_t(Num(*ladder.back(), "spp")));
+    } else {
+      for (std::size_t i = 0; i + 1 < ladder.size(); ++i) {
+        const double e0 = Num(*ladder[i], m.c_str()), e1 = Num(*ladder[i + 1], m.c_str());
+        const double t0 = Num(*ladder[i], "time_ms"), t1 = Num(*ladder[i + 1], "time_ms");
+        if (!(e <= e0 && e >= e1) || !(e0 > 0 && e1 > 0 && t0 > 0 && t1 > 0)) continue;
+        const double f = e0 == e1 ? 0.0 : (std::log(e) - std::log(e0)) / (std::log(e1) - std::log(e0));
+        const double tr = std::exp(std::log(t0) + f * (std::log(t1) - std::log(t0)));
+        entry["reference_time_ms"] = tr;
+        text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs {:.3g} ms for the same {} ({:.0f}x)", who,
+                           m, e, t, tr, m, t > 0 ? tr / t : 0.0);
+        break;
+      }
+    }
+    if (text.empty()) continue;
+    entry["text"] = text;
+    equal.push_back(entry);
+  }
+
+  nlohmann::json out = {{"tool", "aoval"}, {"command", "sweep"}, {"config", c.source}, {"scene", c.scene},
+                        {"definition", c.definition}, {"metric", m}, {"grid_size", gridSize}, {"hbao", hbao},
+                        {"reference", ref}, {"pareto_hbao", pareto}, {"equal_error", equal},
+                        {"noise_floors", noiseFloors.is_object() ? noiseFloors : nlohmann::json::object()}};
+  if (noiseFloors.is_object() && !noiseFloors.empty()) out["reference_noise_floor"] = noiseFloors.begin().value();
+  if (shard.second > 1) out["shard"] = {{"index", shard.first}, {"count", shard.second}};
+  return out;
+}
+
+nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths) {
+  AO_CHECK(shards.size() == paths.size());
+  if (shards.empty()) throw Error("sweep merge: no shard given");
+  const nlohmann::json& first = shards.front();
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const nlohmann::json& s = shards[i];
+    if (!s.is_object() || !s.contains("config") || !s.contains("grid_size") || !s.contains("hbao") || !s.contains("reference"))
+      throw Error(fmt::format("{}: not a sweep.json (needs config, grid_size, hbao, reference)", paths[i]));
+    if (s["config"] != first["config"]) throw Error(fmt::format("{}: config differs from {}", paths[i], paths[0]));
+    if (s["grid_size"] != first["grid_size"]) throw Error(fmt::format("{}: grid_size differs from {}", paths[i], paths[0]));
+  }
+  const int count = first.contains("shard") ? first["shard"]["count"].get<int>() : 1;
+  std::set<int> seenShards;
+  std::vector<nlohmann::json> records;
+  nlohmann::json floors = nlohmann::json::object();
+  std::set<int> seen;
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const nlohmann::json& s = shards[i];
+    const int k = s.contains("shard") ? s["shard"]["index"].get<int>() : 0;
+    const int n = s.contains("shard") ? s["shard"]["count"].get<int>() : 1;
+    if (n != count) throw Error(fmt::format("{}: shard count {} differs from {}'s {}", paths[i], n, paths[0], count));
+    if (!seenShards.insert(k).second) throw Error(fmt::format("{}: shard {}/{} given twice", paths[i], k, n));
+    for (const char* kind : {"hbao", "reference"})
+      for (const nlohmann::json& r : s[kind]) {
+        const int idx = r["index"].get<int>();
+        if (idx % n != k) throw Error(fmt::format("{}: point {} does not belong to shard {}/{}", paths[i], idx, k, n));
+        if (!seen.insert(idx).second) throw Error(fmt::format("{}: point {} appears twice", paths[i], idx));
+        records.push_back(r);
+      }
+    // Every shard computes the converged reference of its combinations identically (pure
+    // function of scene, settings and seed); take the union.
+    if (s.contains("noise_floors"))
+      for (const auto& [key, v] : s["noise_floors"].items()) floors[key] = v;
+  }
+  const int grid = first["grid_size"].get<int>();
+  for (int i = 0; i < grid; ++i)
+    if (!seen.count(i)) throw Error(fmt::format("sweep merge: point {} of {} is missing (shard {}/{} not given?)", i, grid, i % count, count));
+  const SweepConfig config = ParseSweepConfig(first["config"], paths[0] + " (config)");
+  SweepConfig c = config;
+  c.scene = first.value("scene", config.scene);
+  return AssembleSweep(c, records, floors, {0, 1}, grid);
+}
+
+std::string SweepCsv(const nlohmann::json& sweep) {
+  std::string csv = "index,kind,directions,steps,resolution,blur,radius,angle_bias_deg,spp,time_ms,time_ms_spread,rmse,mae,bias,p99_abs,ssim,noise_aware_mse\n";
+  std::vector<const nlohmann::json*> all;
+  for (const char* kind : {"hbao", "reference"})
+    if (sweep.contains(kind))
+      for (const nlohmann::json& r : sweep[kind]) all.push_back(&r);
+  std::stable_sort(all.begin(), all.end(),
+                   [](const nlohmann::json* a, const nlohmann::json* b) { return (*a)["index"].get<int>() < (*b)["index"].get<int>(); });
+  auto n = [](const nlohmann::json& r, const char* k) { return r.contains(k) && r[k].is_number() ? fmt::format("{:.9g}", r[k].get<double>()) : std::string(); };
+  for (const nlohmann::json* p : all) {
+    const nlohmann::json& r = *p;
+    const bool h = r["kind"] == "hbao";
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r["index"].get<int>(), r["kind"].get<std::string>(),
+                       h ? n(r, "directions") : "", h ? n(r, "steps") : "", h ? r["resolution"].get<std::string>() : "",
+                       h ? (r["blur"].get<bool>() ? "1" : "0") : "", n(r, "radius"), n(r, "angle_bias_deg"), h ? "" : n(r, "spp"),
+                       n(r, "time_ms"), n(r, "time_ms_spread"), n(r, "rmse"), n(r, "mae"), n(r, "bias"), n(r, "p99_abs"),
+                       n(r, "ssim"), n(r, "noise_aware_mse"));
+  }
+  return csv;
+}
+
+}  // namespace ao::report
