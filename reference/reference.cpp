@@ -42,6 +42,25 @@ void Basis(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
   b = glm::dvec3(c, sign + n.y * n.y * a, -n.y);
 }
 
+// sin and cos of 2 pi u for u in [0,1), branch-free and inlinable (libm's sincosf was ~6% of the
+// reference's time): the quarter turn q = floor(4u) is applied by a rotation, the remainder as
+// t = (4u - q - 1/2) pi/2 in [-pi/4, pi/4] through Taylor series to degree 9 (sin) and 10 (cos),
+// whose truncation error (<= (pi/4)^11/11! ~ 2e-9) is far below float rounding, and
+// sin(t + pi/4) = (sin t + cos t)/sqrt 2, cos(t + pi/4) = (cos t - sin t)/sqrt 2.
+inline void SinCosTurns(float u, float& sinOut, float& cosOut) {
+  const float u4 = 4.0f * u;
+  const int q = std::min(int(u4), 3);
+  const float t = (u4 - float(q) - 0.5f) * 1.57079632679489662f;
+  const float t2 = t * t;
+  const float st = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
+  const float ct = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800)))));
+  constexpr float kInvSqrt2 = 0.70710678118654752f;
+  const float s0 = (st + ct) * kInvSqrt2, c0 = (ct - st) * kInvSqrt2;  // angle within the quarter turn
+  const float sq[4] = {s0, c0, -s0, -c0}, cq[4] = {c0, -s0, -c0, s0};
+  sinOut = sq[q];
+  cosOut = cq[q];
+}
+
 class Sampler {
  public:
   Sampler(const RayScene::Impl& impl, const ReferenceSettings& s) : impl_(impl), s_(s) {
@@ -111,7 +130,7 @@ class Sampler {
         if (cosTheta < sinBiasF_) continue;  // theta > pi/2 - beta: counts as open (value 0)
         const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
         float sinPhi, cosPhi;
-        ::sincosf(6.28318530717958647692f * u1, &sinPhi, &cosPhi);
+        SinCosTurns(u1, sinPhi, cosPhi);
         const glm::vec3 d = (sinTheta * cosPhi) * tf + (sinTheta * sinPhi) * bf + cosTheta * nf;
         dx[lanes] = float(d.x);
         dy[lanes] = float(d.y);

@@ -5,3 +5,4 @@ ao_add_gtest(reference_closed_form_test KIND statistical SOURCES closed_form_tes
 ao_add_gtest(reference_convergence_test KIND statistical SOURCES convergence_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_adaptive_test KIND statistical SOURCES adaptive_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_invariance_test KIND statistical SOURCES invariance_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_sampling_test KIND unit SOURCES sampling_test.cpp LIBS ao_core)
