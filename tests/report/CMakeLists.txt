@@ -5,3 +5,6 @@ ao_add_gtest(report_unit_test KIND unit
 # The CLI tests run the aoval executable.
 add_dependencies(report_unit_test aoval)
 ao_add_gtest(report_statistical_test KIND statistical SOURCES noise_aware_test.cpp LIBS ao_report)
+# The gate on the default scene against reports/baselines/demo.json (AOVAL_UPDATE_BASELINES=1 rewrites it).
+ao_add_gtest(report_gate_test KIND golden SOURCES gate_test.cpp LIBS ao_core)
+add_dependencies(report_gate_test aoval)
