@@ -107,13 +107,14 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
           const float hy = (a.ky * float(oy)) * sg + ry * dz;
           const float hz = -dz;
           const float h2 = hx * hx + hy * hy + hz * hz;
-          const float sinh = hz / std::sqrt(std::max(h2, kMinLength2));  // sin h = H.z / |H|
+          const float lenH = std::sqrt(std::max(h2, kMinLength2));
           const float fox = float(ox), foy = float(oy);
           const float kx = tux * fox + tvx * foy;
           const float ky = tuy * fox + tvy * foy;
           const float kz = tuz * fox + tvz * foy;
-          const float k2 = std::max(kx * kx + ky * ky + kz * kz, kMinLength2);
-          const float elevation = (sinh - kz / std::sqrt(k2)) + sinT;  // transported to theta
+          const float lenK = std::sqrt(std::max(kx * kx + ky * ky + kz * kz, kMinLength2));
+          // sin h_k - sin t_k = H.z/|H| - K.z/|K| over one division, then transported to theta.
+          const float elevation = (hz * lenK - kz * lenH) / (lenH * lenK) + sinT;
           const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && elevation > sinH;
           if (valid) {
             const float w = Falloff(a, h2);

@@ -113,12 +113,13 @@ void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
           const V hy = hn::Add(hn::Mul(hn::Mul(ky, foy), sg), hn::Mul(ry, dz));
           const V hz = hn::Neg(dz);
           const V h2 = hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz));
-          const V sinh = hn::Div(hz, hn::Sqrt(hn::Max(h2, minLen2)));
+          const V lenH = hn::Sqrt(hn::Max(h2, minLen2));
           const V qx = hn::Add(hn::Mul(tux, fox), hn::Mul(tvx, foy));
           const V qy = hn::Add(hn::Mul(tuy, fox), hn::Mul(tvy, foy));
           const V qz = hn::Add(hn::Mul(tuz, fox), hn::Mul(tvz, foy));
-          const V q2 = hn::Max(hn::Add(hn::Add(hn::Mul(qx, qx), hn::Mul(qy, qy)), hn::Mul(qz, qz)), minLen2);
-          const V elevation = hn::Add(hn::Sub(sinh, hn::Div(qz, hn::Sqrt(q2))), sinT);
+          const V lenQ = hn::Sqrt(hn::Max(hn::Add(hn::Add(hn::Mul(qx, qx), hn::Mul(qy, qy)), hn::Mul(qz, qz)), minLen2));
+          const V elevation =
+              hn::Add(hn::Div(hn::Sub(hn::Mul(hz, lenQ), hn::Mul(qz, lenH)), hn::Mul(lenH, lenQ)), sinT);
           const auto valid = hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)),
                                      hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
           const V w = Falloff<kFalloff>(d, a, h2);

@@ -59,12 +59,14 @@ struct HbaoResult {
   Plane accessibility;  // full resolution, A in [0,1], 1 = open; sky pixels are 1; always finite
   Plane rawAccessibility;  // at AO resolution, before upsampling and blur
   HbaoTimings timings;
-  std::string target;   // Highway target that ran ("AVX3", "AVX2", ...), or "scalar-twin"
+  std::string target;   // Highway target that ran ("AVX3", "AVX2", "SSE4", "SCALAR"), or "scalar-twin"
   std::int64_t samples = 0;  // horizon samples taken = AO pixels (non-sky) x directions x steps
 };
 
 // Runs the whole pipeline on `gbuffer` (depth and camera required; N used when settings ask for
-// G-buffer normals). Deterministic: the result is a pure function of the inputs and settings, for
+// G-buffer normals). A pixel is geometry when its depth is finite and > 0 and its id (when the id
+// plane is present) is >= 0; anything else (sky, NaN, Inf) is treated as sky and gets A = 1.
+// Positions are reconstructed from the depth and the camera (the P planes are not read). Deterministic: the result is a pure function of the inputs and settings, for
 // any thread count (ao::ParallelFor with a fixed grain) and, for the AO and blur kernels, bit-
 // identical on every SIMD target and to the scalar twin. Throws ao::Error on invalid settings.
 // Thread-safe (no shared mutable state besides Highway's dispatch choice).
@@ -80,14 +82,15 @@ Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSett
 Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings);
 
 // --- SIMD target selection (process-wide) ---------------------------------------------------
-// Names accepted by SelectSimdTarget: "auto", "scalar" (Highway's baseline scalar target),
-// "sse4", "avx2", "avx3".
+// Names accepted by SelectSimdTarget: "auto", "scalar" (Highway's baseline scalar target: HWY_SCALAR
+// in Debian's 1.0.3 build, EMU128 elsewhere), "sse4", "avx2", "avx3". "auto" may also pick
+// targets outside this list (AVX3_DL, SSSE3) when compiled and supported.
 // The targets of that list this build compiled and this CPU supports, best first.
 std::vector<std::string> AvailableSimdTargets();
 // Restricts dispatch to `name` (or the best available for "auto"). Throws ao::Error when the
 // name is unknown or the target is not available. Not thread-safe: call from main() or tests.
 void SelectSimdTarget(const std::string& name);
-// Highway's name of the target the kernels dispatch to now (e.g. "AVX3", "AVX2", "SSE4", "EMU128").
+// Highway's name of the target the kernels dispatch to now (e.g. "AVX3", "AVX2", "SSE4", "SCALAR").
 std::string ActiveSimdTarget();
 
 // Parsers for the CLI/manifest names; throw ao::Error naming the text.
