@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -50,8 +51,16 @@ const ao::GBuffer& BenchGBuffer() {
   return g;
 }
 
+// Process CPU time: on a shared, loaded machine wall times include preemption; CPU time of a
+// 1-thread run does not (for 2 threads it is the sum over both).
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
 struct Medians {
-  double aoMs = 0, upsampleMs = 0, blurMs = 0, prepareMs = 0, totalMs = 0, nsPerSample = 0;
+  double aoMs = 0, upsampleMs = 0, blurMs = 0, prepareMs = 0, totalMs = 0, nsPerSample = 0, cpuMs = 0;
   std::string target;
 };
 std::map<std::string, Medians> gResults;
@@ -73,12 +82,14 @@ void BM_Hbao(benchmark::State& state) {
   for (float z : g.depth.data) maxDepth = std::max(maxDepth, double(z));
   s.radiusWorld = 0.05 * maxDepth;
   s.angleBiasRad = 30.0 * 3.14159265358979323846 / 180.0;
-  std::vector<double> ao, up, blur, prep, total;
+  std::vector<double> ao, up, blur, prep, total, cpu;
   ao::HbaoResult r;
   ao::RunWithThreads(threads, [&] {
     r = ao::RunHbao(g, s);  // warm-up, excluded
     for (auto _ : state) {
+      const double c0 = ProcessCpuMs();
       r = ao::RunHbao(g, s);
+      cpu.push_back(ProcessCpuMs() - c0);
       state.SetIterationTime(r.timings.totalMs * 1e-3);
       ao.push_back(r.timings.aoMs);
       up.push_back(r.timings.upsampleMs);
@@ -87,7 +98,7 @@ void BM_Hbao(benchmark::State& state) {
       total.push_back(r.timings.totalMs);
     }
   });
-  Medians m{Median(ao), Median(up), Median(blur), Median(prep), Median(total), 0.0, r.target};
+  Medians m{Median(ao), Median(up), Median(blur), Median(prep), Median(total), 0.0, Median(cpu), r.target};
   m.nsPerSample = r.samples > 0 ? m.aoMs * 1e6 / double(r.samples) : 0.0;
   state.counters["ao_ms"] = m.aoMs;
   state.counters["upsample_ms"] = m.upsampleMs;
@@ -95,6 +106,7 @@ void BM_Hbao(benchmark::State& state) {
   state.counters["prepare_ms"] = m.prepareMs;
   state.counters["total_ms"] = m.totalMs;
   state.counters["ns_per_sample"] = m.nsPerSample;
+  state.counters["process_cpu_ms"] = m.cpuMs;
   state.SetLabel(r.target);
   gResults["threads:" + std::to_string(threads) + "/simd:" + std::to_string(state.range(1)) + "/half:" +
            std::to_string(state.range(2))] = m;
@@ -138,9 +150,10 @@ int main(int argc, char** argv) {
     std::printf("%s-resolution AO:\n", k == "half:1" ? "half" : "full");
     for (auto [label, m] : {std::pair{"scalar twin, 1 thread", twin}, std::pair{"SIMD, 1 thread", s1},
                             std::pair{"SIMD, 2 threads", s2}})
-      std::printf("  %-22s %-8s AO %8.2f  upsample %6.2f  blur %7.2f  prepare %6.2f  total %8.2f  %.3f ns/sample\n",
+      std::printf("  %-22s %-11s AO %8.2f  upsample %6.2f  blur %7.2f  prepare %6.2f  total %8.2f  %.3f ns/sample"
+                  "  (process CPU %.1f ms)\n",
                   label, m->target.c_str(), m->aoMs, m->upsampleMs, m->blurMs, m->prepareMs, m->totalMs,
-                  m->nsPerSample);
+                  m->nsPerSample, m->cpuMs);
     std::printf("  speed-up over the scalar twin on 1 thread: AO x%.1f (1 thread x%.1f), blur x%.1f, total x%.1f\n",
                 twin->aoMs / s2->aoMs, twin->aoMs / s1->aoMs, twin->blurMs / s2->blurMs, twin->totalMs / s2->totalMs);
   }

@@ -5,3 +5,4 @@ ao_add_gtest(hbao_determinism_test KIND determinism SOURCES hbao_determinism_tes
 ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp LIBS ao_hbao)
 ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core)
 add_dependencies(hbao_cli_test aoval)
+ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cpp LIBS ao_hbao ao_reference)

@@ -1,0 +1,83 @@
+// HBAO against the Embree reference's `uniform` AO on builtin:heightfield (DESIGN.md §5): with
+// W = 1, no bias and radius R, HBAO's per-slice horizon within R is exactly the uniform AO of a
+// heightfield within R (a ray below that horizon hits the profile at distance <= |S - P| <= R; one
+// above it cannot hit within R), so with enough directions and steps the two must agree.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "ao/core/builtin.h"
+#include "ao/hbao/hbao.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+
+namespace ao {
+namespace {
+
+TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
+  // The terrain spans [-2, 2]^2 and the orthographic camera frames exactly that square, so no
+  // geometry lies off-screen and HBAO runs with the `unoccluded` policy (nothing beyond the edge).
+  const BuiltinScene b = MakeBuiltin("heightfield", {{"size", 2.0}, {"grid", 96.0}});
+  Camera cam = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+  cam.projection = Projection::kOrthographic;
+  cam.orthoHeight = 4.0;
+  cam.width = 48;
+  cam.height = 48;
+  const RayScene rays(b.scene, EffectsSpec{});
+  PrimaryHits hits;
+  const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+
+  ReferenceSettings rs;
+  rs.definition.weighting = Weighting::kUniform;
+  rs.definition.radiusWorld = 1.0;
+  rs.definition.falloff = Falloff{};
+  rs.definition.angleBiasRad = 0.0;
+  // Per-pixel standard error <= 0.003, so reference noise adds at most ~0.8 * 0.003 = 0.0024 to
+  // the mean |dA| below (E|N(0, s)| = 0.8 s), a quarter of the 0.01 tolerance.
+  rs.stderrTarget = 0.003;
+  rs.spp = 1 << 16;
+  rs.seed = 1;
+  const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
+
+  double previous = 1e9;
+  for (auto [nd, ns] : {std::pair{8, 16}, std::pair{32, 64}}) {
+    HbaoSettings s;
+    s.directions = nd;
+    s.steps = ns;
+    s.radiusWorld = 1.0;
+    s.maxRadiusPx = 4096;
+    s.falloff = Falloff{};
+    s.patternSize = 0;
+    s.offscreen = HbaoOffscreen::kUnoccluded;
+    s.resolution = HbaoResolution::kFull;
+    s.blurRadius = 0;
+    const HbaoResult r = RunHbao(g, s);
+    double sumAbs = 0.0, meanRef = 0.0;
+    int n = 0;
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        if (g.IsSky(x, y)) continue;
+        sumAbs += std::abs(double(r.rawAccessibility(x, y)) - ref.image.accessibility(x, y));
+        meanRef += ref.image.accessibility(x, y);
+        ++n;
+      }
+    ASSERT_GT(n, cam.width * cam.height / 2);
+    const double meanAbs = sumAbs / n;
+    meanRef /= n;
+    if (std::getenv("AO_HBAO_VERBOSE"))
+      std::printf("reference heightfield %2d x %2d: mean |dA| %.5f (mean reference A %.4f, max stderr %.4f)\n", nd,
+                  ns, meanAbs, meanRef, ref.stats.maxStderr);
+    EXPECT_LT(meanRef, 0.97) << "the terrain must be occluded enough for the test to mean something";
+    EXPECT_LT(meanAbs, previous);
+    previous = meanAbs;
+    if (nd == 32) {
+      EXPECT_LE(meanAbs, 0.01) << "32 directions x 64 steps must converge to the uniform reference";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ao
