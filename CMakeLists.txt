@@ -12,7 +12,8 @@ endif()
 
 option(AO_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
 option(AO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(AO_BUILD_TESTS "Build tests and benchmarks" ON)
+option(AO_BUILD_TESTS "Build tests" ON)
+option(AO_BUILD_BENCHMARKS "Build the Google Benchmark binaries in tests/bench" ON)
 option(AO_FUZZ "Build only the core and the libFuzzer harnesses (clang; the fuzz preset)" OFF)
 set(AO_SHARED_SCENES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder of the real models (../shared/scenes beside the checkout)")

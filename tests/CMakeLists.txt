@@ -2,7 +2,9 @@
 # golden, slow). The module label comes from each folder's directory property.
 include(GoogleTest)
 find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+if(AO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
 
 # ao_add_gtest(NAME KIND kind SOURCES ... LIBS ...)
 function(ao_add_gtest name)
@@ -20,4 +22,6 @@ add_subdirectory(hbao)
 add_subdirectory(report)
 add_subdirectory(cli)
 add_subdirectory(hard)
-add_subdirectory(bench)
+if(AO_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
