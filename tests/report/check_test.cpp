@@ -1,11 +1,12 @@
 // The regression gate: default tolerances, pass, injected regression, improvement, malformed files.
+#include "ao/report/check.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 
 #include "ao/core/error.h"
-#include "ao/report/check.h"
 
 namespace ao::report {
 namespace {
@@ -16,9 +17,20 @@ nlohmann::json Metrics() {
           {"width", 64},
           {"height", 48},
           {"regions",
-           {{"all", {{"pixels", 3000}, {"mae", 0.02}, {"mse", 0.0009}, {"rmse", 0.03}, {"bias", -0.01},
-                     {"max_abs", 0.3}, {"p95_abs", 0.06}, {"p99_abs", 0.1}, {"psnr_db", 30.46}, {"ssim", 0.9},
-                     {"noise_aware_mse", 0.00085}, {"noise_aware_mse_se", 1e-6}, {"bias_se", 1e-5}}},
+           {{"all",
+             {{"pixels", 3000},
+              {"mae", 0.02},
+              {"mse", 0.0009},
+              {"rmse", 0.03},
+              {"bias", -0.01},
+              {"max_abs", 0.3},
+              {"p95_abs", 0.06},
+              {"p99_abs", 0.1},
+              {"psnr_db", 30.46},
+              {"ssim", 0.9},
+              {"noise_aware_mse", 0.00085},
+              {"noise_aware_mse_se", 1e-6},
+              {"bias_se", 1e-5}}},
             {"thin", {{"pixels", 0}}}}}};
 }
 
@@ -29,9 +41,9 @@ TEST(Check, DefaultTolerancesHandComputed) {
   EXPECT_NEAR(DefaultTolerance("mae", s), 4e-4, 1e-15);  // 2% of 0.02
   // bias: max(1e-4, 2% 0.01 = 2e-4, 3 sqrt(2) 1e-5 = 4.24e-5)
   EXPECT_NEAR(DefaultTolerance("bias", s), 2e-4, 1e-15);
-  EXPECT_NEAR(DefaultTolerance("max_abs", s), 0.03, 1e-15);    // 10% of 0.3
-  EXPECT_NEAR(DefaultTolerance("ssim", s), 0.002, 1e-15);      // 2% of (1 - 0.9)
-  EXPECT_NEAR(DefaultTolerance("psnr_db", s), 0.1, 1e-15);     // 10/ln10 * 4.2e-6/9e-4 = 0.02 < 0.1
+  EXPECT_NEAR(DefaultTolerance("max_abs", s), 0.03, 1e-15);             // 10% of 0.3
+  EXPECT_NEAR(DefaultTolerance("ssim", s), 0.002, 1e-15);               // 2% of (1 - 0.9)
+  EXPECT_NEAR(DefaultTolerance("psnr_db", s), 0.1, 1e-15);              // 10/ln10 * 4.2e-6/9e-4 = 0.02 < 0.1
   EXPECT_NEAR(DefaultTolerance("noise_aware_mse", s), 4.25e-5, 1e-15);  // 5% of 0.00085
   // A noisy reference widens the RMSE tolerance: se = 1e-4 -> 3 sqrt(2) 1e-4 / 0.06 = 7.07e-3
   nlohmann::json noisy = s;
@@ -50,15 +62,16 @@ TEST(Check, PassRegressionImprovement) {
   EXPECT_EQ(same.checks.size(), CheckedMetrics().size());
 
   nlohmann::json worse = m;
-  worse["regions"]["all"]["rmse"] = 0.03 + 2 * 6e-4;   // over the tolerance
-  worse["regions"]["all"]["ssim"] = 0.9 - 0.001;       // within 0.002
-  worse["regions"]["all"]["bias"] = +0.0101;           // |bias| grew by 1e-4 < 2e-4: fine
+  worse["regions"]["all"]["rmse"] = 0.03 + 2 * 6e-4;  // over the tolerance
+  worse["regions"]["all"]["ssim"] = 0.9 - 0.001;      // within 0.002
+  worse["regions"]["all"]["bias"] = +0.0101;          // |bias| grew by 1e-4 < 2e-4: fine
   CheckResult r = CheckMetrics(worse, "m.json", b, "b.json");
   EXPECT_EQ(r.Regressions(), 1);
   for (const MetricCheck& c : r.checks) {
     if (c.key == "all.rmse") {
       EXPECT_TRUE(c.regression);
-      EXPECT_NE(c.Describe().find("REGRESSION crease/hbao-vs-reference_hbao all.rmse"), std::string::npos) << c.Describe();
+      EXPECT_NE(c.Describe().find("REGRESSION crease/hbao-vs-reference_hbao all.rmse"), std::string::npos)
+          << c.Describe();
     }
   }
   worse["regions"]["all"]["bias"] = -0.0103;  // |bias| grew by 3e-4 > 2e-4
@@ -80,7 +93,8 @@ TEST(Check, UpdateKeepsManualTolerancesAndOtherComparisons) {
   b["comparisons"]["other/x"] = {{"metrics", nlohmann::json::object()}};
   const nlohmann::json u = UpdateBaseline(b, Metrics(), "m.json");
   EXPECT_EQ(u["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["all.rmse"]["tolerance"], 0.5);
-  EXPECT_NEAR(u["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["all.mae"]["tolerance"].get<double>(), 4e-4, 1e-15);
+  EXPECT_NEAR(u["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["all.mae"]["tolerance"].get<double>(), 4e-4,
+              1e-15);
   EXPECT_TRUE(u["comparisons"].contains("other/x"));
 }
 
@@ -96,19 +110,22 @@ void ExpectErrorMentions(const std::function<void()>& fn, const std::vector<std:
 TEST(Check, MalformedFilesNameFileAndKey) {
   const nlohmann::json m = Metrics();
   const nlohmann::json b = UpdateBaseline(nullptr, m, "m.json");
-  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", nlohmann::json::object(), "base.json"); }, {"base.json", "format"});
+  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", nlohmann::json::object(), "base.json"); },
+                      {"base.json", "format"});
   nlohmann::json noValue = b;
   noValue["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["all.rmse"].erase("value");
   ExpectErrorMentions([&] { CheckMetrics(m, "m.json", noValue, "base.json"); }, {"base.json", "all.rmse", "value"});
   nlohmann::json missingRegion = b;
-  missingRegion["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["edges.rmse"] = {{"value", 1}, {"tolerance", 0}};
+  missingRegion["comparisons"]["crease/hbao-vs-reference_hbao"]["metrics"]["edges.rmse"] = {{"value", 1},
+                                                                                            {"tolerance", 0}};
   ExpectErrorMentions([&] { CheckMetrics(m, "met.json", missingRegion, "base.json"); }, {"met.json", "regions.edges"});
   nlohmann::json noLabel = m;
   noLabel.erase("label");
   ExpectErrorMentions([&] { CheckMetrics(noLabel, "met.json", b, "base.json"); }, {"met.json", "label"});
   nlohmann::json otherScene = m;
   otherScene["scene"] = "sponza";
-  ExpectErrorMentions([&] { CheckMetrics(otherScene, "met.json", b, "base.json"); }, {"base.json", "sponza/hbao-vs-reference_hbao"});
+  ExpectErrorMentions([&] { CheckMetrics(otherScene, "met.json", b, "base.json"); },
+                      {"base.json", "sponza/hbao-vs-reference_hbao"});
   nlohmann::json badMetric = m;
   badMetric["regions"]["all"]["rmse"] = "x";
   ExpectErrorMentions([&] { CheckMetrics(badMetric, "met.json", b, "base.json"); }, {"met.json", "regions.all.rmse"});

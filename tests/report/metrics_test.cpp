@@ -1,11 +1,11 @@
 // Metrics against hand-computed values on tiny images; SSIM against an independent computation.
+#include "ao/report/metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <vector>
-
-#include "ao/report/metrics.h"
 
 namespace ao::report {
 namespace {

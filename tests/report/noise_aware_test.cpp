@@ -39,9 +39,7 @@ AoImage Noisy(std::uint64_t seed, double offset, bool withNoise) {
   return img;
 }
 
-ErrorStats All(const AoImage& test, const AoImage& ref) {
-  return Compare(test, ref, nullptr, {}, {}).All().stats;
-}
+ErrorStats All(const AoImage& test, const AoImage& ref) { return Compare(test, ref, nullptr, {}, {}).All().stats; }
 
 TEST(NoiseAwareMse, TwoIndependentReferencesAgreeWithinUncertainty) {
   const ErrorStats s = All(Noisy(1, 0.0, true), Noisy(2, 0.0, true));
@@ -65,7 +63,8 @@ TEST(NoiseAwareMse, TwoIndependentReferencesAgreeWithinUncertainty) {
 TEST(NoiseAwareMse, RecoversKnownSquaredBiasAgainstNoisyReference) {
   // A deterministic test image 0.03 too open against a noisy reference: the true MSE is 9e-4.
   const ErrorStats s = All(Noisy(0, 0.03, false), Noisy(3, 0.0, true));
-  EXPECT_LT(std::abs(s.noiseAwareMse - 9e-4), 4.0 * s.noiseAwareMseSe) << s.noiseAwareMse << " +- " << s.noiseAwareMseSe;
+  EXPECT_LT(std::abs(s.noiseAwareMse - 9e-4), 4.0 * s.noiseAwareMseSe)
+      << s.noiseAwareMse << " +- " << s.noiseAwareMseSe;
   // Without the correction the estimate is off by mean sigma^2 (~9.6e-4), many SEs away.
   EXPECT_GT(s.mse - 9e-4, 10.0 * s.noiseAwareMseSe);
   EXPECT_NEAR(s.bias, 0.03, 4.0 * s.biasSe);

@@ -1,9 +1,9 @@
 // Region masks on a hand-built 16x12 G-buffer: depth edges, border band, thin geometry, depth bins.
+#include "ao/report/regions.h"
+
 #include <gtest/gtest.h>
 
 #include <limits>
-
-#include "ao/report/regions.h"
 
 namespace ao::report {
 namespace {

@@ -1,5 +1,7 @@
 // Comparison outputs and the report writers: files per layout.h, a well-formed self-contained HTML
 // with images, tables and SVG curves, Markdown, and the aoval compare/check/report commands.
+#include "ao/report/report.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -13,7 +15,6 @@
 #include "ao/core/run_record.h"
 #include "ao/report/compare.h"
 #include "ao/report/layout.h"
-#include "ao/report/report.h"
 #include "support.h"
 
 namespace ao::report {
@@ -68,17 +69,24 @@ nlohmann::json Sweep() {
   nlohmann::json hbao = nlohmann::json::array();
   for (int steps : {4, 8})
     for (int dirs : {4, 8, 16})
-      hbao.push_back({{"directions", dirs}, {"steps", steps}, {"resolution", "full"}, {"blur", false},
-                      {"time_ms", 0.5 * dirs * steps / 16.0}, {"time_ms_spread", 0.01}, {"rmse", 0.2 / std::sqrt(dirs * steps)}});
+      hbao.push_back({{"directions", dirs},
+                      {"steps", steps},
+                      {"resolution", "full"},
+                      {"blur", false},
+                      {"time_ms", 0.5 * dirs * steps / 16.0},
+                      {"time_ms_spread", 0.01},
+                      {"rmse", 0.2 / std::sqrt(dirs * steps)}});
   nlohmann::json refs = nlohmann::json::array();
-  for (int spp : {4, 16, 64, 256}) refs.push_back({{"spp", spp}, {"time_ms", 3.0 * spp}, {"rmse", 0.3 / std::sqrt(spp)}});
+  for (int spp : {4, 16, 64, 256})
+    refs.push_back({{"spp", spp}, {"time_ms", 3.0 * spp}, {"rmse", 0.3 / std::sqrt(spp)}});
   return {{"scene", "box"}, {"metric", "rmse"}, {"hbao", hbao}, {"reference", refs}, {"reference_noise_floor", 0.004}};
 }
 
 // A small tag-balance checker: every non-void element closes in order; <script>/<style> bodies
 // are raw text; <?...?>, <!...> and self-closing tags (SVG) are skipped. Returns "" if balanced.
 std::string TagBalance(const std::string& html) {
-  static const std::set<std::string> kVoid = {"meta", "img", "input", "br", "hr", "link", "source", "area", "base", "col", "wbr"};
+  static const std::set<std::string> kVoid = {"meta",   "img",  "input", "br",  "hr", "link",
+                                              "source", "area", "base",  "col", "wbr"};
   std::vector<std::string> stack;
   std::size_t i = 0;
   while ((i = html.find('<', i)) != std::string::npos) {
@@ -92,7 +100,8 @@ std::string TagBalance(const std::string& html) {
     std::string name = tag.substr(closing ? 1 : 0);
     name = name.substr(0, name.find_first_of(" \t\n/"));
     if (closing) {
-      if (stack.empty() || stack.back() != name) return "unexpected </" + name + "> (open: " + (stack.empty() ? "none" : stack.back()) + ")";
+      if (stack.empty() || stack.back() != name)
+        return "unexpected </" + name + "> (open: " + (stack.empty() ? "none" : stack.back()) + ")";
       stack.pop_back();
       continue;
     }
@@ -123,7 +132,8 @@ TEST(Compare, WritesLayoutAndFiniteJson) {
   s.regions.radiusWorld = 3.0;
   Comparison c;
   const nlohmann::json j = WriteComparison(dir, test, ref, &g, s, Labels(), &c);
-  for (const char* f : {kMetricsFile, kTestPng, kReferencePng, kSignedErrorPng, kAbsErrorPng, kSignedErrorExr, kAbsErrorExr})
+  for (const char* f :
+       {kMetricsFile, kTestPng, kReferencePng, kSignedErrorPng, kAbsErrorPng, kSignedErrorExr, kAbsErrorExr})
     EXPECT_TRUE(fs::is_regular_file(fs::path(dir) / f)) << f;
   EXPECT_EQ(j["regions"]["all"]["pixels"], 40 * 29);
   // The halo lives round the box: the depth-edge band must show more error than the image.
@@ -186,7 +196,8 @@ TEST(Report, HtmlIsSelfContainedWellFormedWithImagesTablesCurves) {
   EXPECT_EQ(CountOf(html, "class=\"viewer\""), 2u);
   EXPECT_NE(html.find("type=\"range\""), std::string::npos);
   EXPECT_EQ(CountOf(html, "<table class=\"metrics\">"), 2u);
-  EXPECT_NE(html.find("<td>depth_edges</td>") == std::string::npos ? html.find(">depth_edges</td>") : 0, std::string::npos);
+  EXPECT_NE(html.find("<td>depth_edges</td>") == std::string::npos ? html.find(">depth_edges</td>") : 0,
+            std::string::npos);
   EXPECT_NE(html.find("needs a G-buffer"), std::string::npos);  // the second comparison has none
   EXPECT_EQ(CountOf(html, "<svg "), 1u);
   EXPECT_EQ(CountOf(html, "<path class=\"series\""), 3u);  // 2 step counts + the reference ladder
@@ -243,7 +254,9 @@ TEST(Cli, CompareCheckReport) {
   WriteGBuffer((dir / "g.exr").string(), SceneGBuffer());
   const std::string d = dir.string();
   const std::string common = " --scene box --label hbao-vs-ref --gbuffer " + d + "/g.exr ";
-  ASSERT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " + d + "/m.json"), 0);
+  ASSERT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " + d +
+                     "/m.json"),
+            0);
   EXPECT_TRUE(fs::is_regular_file(dir / "m.json"));
   ASSERT_EQ(RunAoval("compare " + d + "/worse.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/bad"), 0);
   const std::string baseline = d + "/baseline.json";

@@ -1,5 +1,7 @@
 // Sweep bookkeeping: config validation, grid order, shards, Pareto front, equal-error text, merge,
 // and the sharded `aoval sweep` run merged against the unsharded one.
+#include "ao/report/sweep.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -10,7 +12,6 @@
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
 #include "ao/report/report.h"
-#include "ao/report/sweep.h"
 #include "support.h"
 
 namespace ao::report {
@@ -19,7 +20,8 @@ namespace fs = std::filesystem;
 
 nlohmann::json Config() {
   return {{"scene", "builtin:demo"},
-          {"hbao", {{"directions", {2, 4}}, {"steps", {2, 8}}, {"resolution", {"full"}}, {"blur", {false}}, {"radius", {1.0}}}},
+          {"hbao",
+           {{"directions", {2, 4}}, {"steps", {2, 8}}, {"resolution", {"full"}}, {"blur", {false}}, {"radius", {1.0}}}},
           {"reference", {{"spp", {8, 32}}, {"converged_spp", 256}}}};
 }
 
@@ -34,7 +36,7 @@ std::vector<nlohmann::json> Records(const SweepConfig& c) {
       j["time_ms"] = p.directions * p.steps / 8.0;
       j["rmse"] = p.index == 2 ? 0.08 : 0.2 / std::sqrt(double(p.directions * p.steps));
     } else {
-      j["time_ms"] = 10.0 * double(p.spp);  // 80 ms, 320 ms
+      j["time_ms"] = 10.0 * double(p.spp);         // 80 ms, 320 ms
       j["rmse"] = 0.5 / std::sqrt(double(p.spp));  // 0.1768, 0.0884
     }
     j["time_ms_spread"] = 0.0;

@@ -1,10 +1,10 @@
 // `aoval check METRICS.json --baseline BASELINE.json`: the regression gate (issue 5 item 5).
 // Exit 0 when every metric is within its tolerance, 3 (kExitRegression) otherwise.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -32,7 +32,8 @@ void AddCheckCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
   sub->add_option("metrics", opt->metrics, "metrics.json files, or folders searched for metrics.json")->required();
   sub->add_option("--baseline", opt->baseline, "Baseline JSON (reports/baselines/...)")->required();
   sub->add_option("--junit", opt->junit, "Also write JUnit XML: one test case per comparison and metric");
-  sub->add_flag("--update", opt->update, "Write the current metrics into BASELINE (default tolerances) instead of checking");
+  sub->add_flag("--update", opt->update,
+                "Write the current metrics into BASELINE (default tolerances) instead of checking");
   sub->add_flag("--verbose", opt->verbose, "Print every checked metric, not only regressions");
   sub->callback([opt, &run] {
     run = [opt] {
@@ -61,7 +62,8 @@ void AddCheckCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
       }
       if (!opt->junit.empty()) WriteTextFile(opt->junit, report::JUnitXml(results));
       if (regressions > 0) {
-        fmt::print("aoval check: FAIL: {} of {} metrics worse than {} beyond tolerance\n", regressions, total, opt->baseline);
+        fmt::print("aoval check: FAIL: {} of {} metrics worse than {} beyond tolerance\n", regressions, total,
+                   opt->baseline);
         return int(kExitRegression);
       }
       fmt::print("aoval check: PASS: {} metrics within tolerance of {}\n", total, opt->baseline);

@@ -1,9 +1,9 @@
 // `aoval compare TEST.exr REF.exr`: every metric per region, error maps, metrics JSON (issue 5 item 1).
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <limits>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
@@ -39,7 +39,8 @@ double RadiusFromAttributes(const AoImage& img) {
 void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto opt = std::make_shared<CompareOptions>();
   CLI::App* sub = app.add_subcommand(
-      "compare", "Compare TEST.exr with REF.exr: MAE, RMSE, bias, max, p95/p99, PSNR, SSIM, noise-aware MSE per region");
+      "compare",
+      "Compare TEST.exr with REF.exr: MAE, RMSE, bias, max, p95/p99, PSNR, SSIM, noise-aware MSE per region");
   sub->add_option("test", opt->testPath, "AO EXR under test (channel Y)")->required()->check(CLI::ExistingFile);
   sub->add_option("reference", opt->referencePath, "Reference AO EXR (Y; stderr and spp when ray traced)")
       ->required()
@@ -47,15 +48,19 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions")
       ->check(CLI::ExistingFile);
   sub->add_option("--out-dir", opt->outDir, "Write metrics.json, previews, error PNGs and EXRs into DIR");
-  sub->add_option("--radius", opt->radius, "AO radius (world units) for the border band (default: the images' aoval:radius)")
+  sub->add_option("--radius", opt->radius,
+                  "AO radius (world units) for the border band (default: the images' aoval:radius)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--scene", opt->scene, "Scene name recorded in the JSON (baselines are keyed by scene/label)");
   sub->add_option("--label", opt->label, "Comparison label (default: TEST-vs-REF file stems)");
-  sub->add_option("--edge-jump", opt->settings.regions.edgeRelativeJump, "Relative depth jump of a depth edge (default 0.1)")
+  sub->add_option("--edge-jump", opt->settings.regions.edgeRelativeJump,
+                  "Relative depth jump of a depth edge (default 0.1)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--edge-band", opt->settings.regions.edgeBandPx, "Half-width of the depth-edge band in px (default 4)")
+  sub->add_option("--edge-band", opt->settings.regions.edgeBandPx,
+                  "Half-width of the depth-edge band in px (default 4)")
       ->check(CLI::Range(0, 256));
-  sub->add_option("--max-radius-px", opt->settings.regions.maxRadiusPx, "Clamp of the projected radius in px (default 64)")
+  sub->add_option("--max-radius-px", opt->settings.regions.maxRadiusPx,
+                  "Clamp of the projected radius in px (default 64)")
       ->check(CLI::Range(1.0, 1e6));
   sub->add_option("--thin-px", opt->settings.regions.thinMaxPx, "Widest run counted as thin geometry, px (default 3)")
       ->check(CLI::Range(1, 64));

@@ -1,8 +1,8 @@
 // `aoval report DIR --out report.html`: self-contained HTML, Markdown summary, JUnit (issue 5 item 4).
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/report/layout.h"
@@ -14,7 +14,8 @@ namespace ao::cli {
 void AddReportCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
   auto dir = std::make_shared<std::string>();
   auto opt = std::make_shared<report::ReportOptions>();
-  CLI::App* sub = app.add_subcommand("report", "Write one offline HTML report (and Markdown, JUnit) for a results folder");
+  CLI::App* sub =
+      app.add_subcommand("report", "Write one offline HTML report (and Markdown, JUnit) for a results folder");
   sub->add_option("dir", *dir, "Results folder (layout: docs/report.md)")->required()->check(CLI::ExistingDirectory);
   sub->add_option("--out", opt->htmlPath, "HTML file (default DIR/report.html)");
   sub->add_option("--markdown", opt->markdownPath, "Markdown summary for CI job pages");

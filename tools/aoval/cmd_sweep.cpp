@@ -1,13 +1,13 @@
 // `aoval sweep CONFIG --out DIR [--shard k/N]` and `aoval sweep merge SHARD_DIR... --out DIR`:
 // HBAO parameter grid and reference spp ladder against a converged reference (issue 5 item 3).
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "ao/core/ao_definition.h"
 #include "ao/core/manifest.h"
@@ -126,7 +126,8 @@ int RunSweep(const SweepOptions& o) {
       if (all.contains(k)) rec[k] = all[k];
     for (const report::RegionMetrics& m : cmp.regions)
       if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
-    fmt::print("sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index, p.kind == "hbao"
+    fmt::print("sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
+               p.kind == "hbao"
                    ? fmt::format("{}d x {}s {}{}", p.directions, p.steps, p.resolution, p.blur ? " blur" : "")
                    : fmt::format("{} spp", p.spp),
                median, c.metric, rec.value(c.metric, 0.0));
@@ -146,7 +147,8 @@ int RunMerge(const SweepOptions& o) {
   std::vector<std::string> paths;
   for (const std::string& d : o.mergeDirs) {
     std::error_code ec;
-    const std::string p = std::filesystem::is_directory(d, ec) ? (std::filesystem::path(d) / report::kSweepFile).string() : d;
+    const std::string p =
+        std::filesystem::is_directory(d, ec) ? (std::filesystem::path(d) / report::kSweepFile).string() : d;
     shards.push_back(ReadJson(p));
     paths.push_back(p);
   }
@@ -161,7 +163,8 @@ int RunMerge(const SweepOptions& o) {
 
 void AddSweepCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
   auto opt = std::make_shared<SweepOptions>();
-  CLI::App* sub = app.add_subcommand("sweep", "Time-versus-error sweep of HBAO parameters and the reference's spp ladder");
+  CLI::App* sub =
+      app.add_subcommand("sweep", "Time-versus-error sweep of HBAO parameters and the reference's spp ladder");
   sub->add_option("config", opt->config, "Sweep config JSON (reports/sweeps/*.json; format in docs/report.md)");
   sub->add_option("--out", opt->out, "Output folder: sweep.json and sweep.csv");
   sub->add_option("--shard", opt->shard, "Run only grid points with index mod N == k (k/N, default 0/1)");

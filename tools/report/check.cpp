@@ -1,11 +1,11 @@
 // Regression gate: metric-by-metric comparison with a baseline, default tolerances, JUnit output.
 #include "ao/report/check.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/report/layout.h"
@@ -33,8 +33,8 @@ double NumOr(const nlohmann::json& obj, const char* key, double fallback) {
 }  // namespace
 
 const std::vector<std::string>& CheckedMetrics() {
-  static const std::vector<std::string> k{"mae", "rmse", "bias", "max_abs", "p95_abs", "p99_abs",
-                                          "psnr_db", "ssim", "noise_aware_mse"};
+  static const std::vector<std::string> k{"mae",     "rmse",    "bias", "max_abs",        "p95_abs",
+                                          "p99_abs", "psnr_db", "ssim", "noise_aware_mse"};
   return k;
 }
 
@@ -88,8 +88,8 @@ CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metri
     throw Error(fmt::format("{}: missing object 'comparisons'", baselinePath));
   const nlohmann::json& comps = baseline["comparisons"];
   if (!comps.contains(key))
-    throw Error(fmt::format("{}: comparisons: no entry \"{}\" (for {}); create it with aoval check --update", baselinePath,
-                            key, metricsPath));
+    throw Error(fmt::format("{}: comparisons: no entry \"{}\" (for {}); create it with aoval check --update",
+                            baselinePath, key, metricsPath));
   const nlohmann::json& entry = comps[key];
   if (!entry.is_object() || !entry.contains("metrics") || !entry["metrics"].is_object())
     throw Error(fmt::format("{}: comparisons.{}: missing object 'metrics'", baselinePath, key));
@@ -128,7 +128,8 @@ CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metri
   return result;
 }
 
-nlohmann::json UpdateBaseline(const nlohmann::json& baseline, const nlohmann::json& metrics, const std::string& metricsPath) {
+nlohmann::json UpdateBaseline(const nlohmann::json& baseline, const nlohmann::json& metrics,
+                              const std::string& metricsPath) {
   const std::string key = ComparisonKey(metrics, metricsPath);
   if (!metrics.contains("regions") || !metrics["regions"].is_object())
     throw Error(fmt::format("{}: missing object 'regions'", metricsPath));
@@ -155,7 +156,8 @@ nlohmann::json UpdateBaseline(const nlohmann::json& baseline, const nlohmann::js
       entries[mkey] = e;
     }
   }
-  out["comparisons"][key] = {{"metrics", entries}, {"width", metrics.value("width", 0)}, {"height", metrics.value("height", 0)}};
+  out["comparisons"][key] = {
+      {"metrics", entries}, {"width", metrics.value("width", 0)}, {"height", metrics.value("height", 0)}};
   return out;
 }
 
@@ -165,7 +167,8 @@ std::vector<std::string> FindMetricsFiles(const std::string& path) {
   if (fs::is_regular_file(path, ec)) return {path};
   if (!fs::is_directory(path, ec)) throw Error(fmt::format("{}: no such file or folder", path));
   std::vector<std::string> files;
-  for (auto it = fs::recursive_directory_iterator(path, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(path, ec); it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     if (ec) break;
     if (it->is_regular_file() && it->path().filename() == kMetricsFile) files.push_back(it->path().string());
   }

@@ -1,11 +1,11 @@
 // Comparison pipeline: validity mask, regions, per-region statistics, JSON, summary, output files.
 #include "ao/report/compare.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "ao/core/run_record.h"
 #include "ao/report/layout.h"
@@ -56,8 +56,7 @@ Comparison Compare(const AoImage& test, const AoImage& ref, const GBuffer* gbuff
     const std::string gn = labels.gbufferPath.empty() ? "G-buffer" : labels.gbufferPath;
     RequireSize(gbuffer->depth, test.accessibility, gn, tn);
   }
-  if (!(settings.signedScale > 0) || !(settings.absScale > 0))
-    throw Error("error-map scales must be > 0");
+  if (!(settings.signedScale > 0) || !(settings.absScale > 0)) throw Error("error-map scales must be > 0");
 
   Comparison c;
   c.width = test.accessibility.width;
@@ -136,15 +135,22 @@ nlohmann::json ComparisonJson(const Comparison& c, const CompareSettings& s, con
       {"max_radius_px", J(r.maxRadiusPx)},
       {"thin_max_px", r.thinMaxPx},
       {"depth_bins", r.depthBins},
-      {"ssim", {{"window", 2 * s.ssim.windowRadius + 1}, {"sigma", J(s.ssim.sigma)}, {"k1", J(s.ssim.k1)},
-                {"k2", J(s.ssim.k2)}, {"L", J(s.ssim.dynamicRange)}, {"borders", "valid windows only"}}},
+      {"ssim",
+       {{"window", 2 * s.ssim.windowRadius + 1},
+        {"sigma", J(s.ssim.sigma)},
+        {"k1", J(s.ssim.k1)},
+        {"k2", J(s.ssim.k2)},
+        {"L", J(s.ssim.dynamicRange)},
+        {"borders", "valid windows only"}}},
       {"percentiles", "nearest rank"},
       {"psnr_cap_db", kPsnrCapDb},
   };
-  j["error_maps"] = {{"signed_scale", J(s.signedScale)}, {"abs_scale", J(s.absScale)},
-                     {"signed_colormap", kSignedColorMap}, {"abs_colormap", kAbsColorMap},
+  j["error_maps"] = {{"signed_scale", J(s.signedScale)},
+                     {"abs_scale", J(s.absScale)},
+                     {"signed_colormap", kSignedColorMap},
+                     {"abs_colormap", kAbsColorMap},
                      {"signed_meaning", "test - reference: red = test too open, blue = too occluded"}};
-  j["images"] = {{"test", kTestPng}, {"reference", kReferencePng}, {"error_signed", kSignedErrorPng},
+  j["images"] = {{"test", kTestPng},          {"reference", kReferencePng},          {"error_signed", kSignedErrorPng},
                  {"error_abs", kAbsErrorPng}, {"error_signed_exr", kSignedErrorExr}, {"error_abs_exr", kAbsErrorExr}};
   nlohmann::json order = nlohmann::json::array();
   nlohmann::json regions = nlohmann::json::object();
@@ -166,8 +172,9 @@ nlohmann::json ComparisonJson(const Comparison& c, const CompareSettings& s, con
 
 std::string FormatSummary(const Comparison& c, const CompareLabels& labels) {
   const ErrorStats& a = c.All().stats;
-  std::string out = fmt::format("Comparing \"{}\" and \"{}\"\n", labels.testPath.empty() ? labels.testName : labels.testPath,
-                                labels.referencePath.empty() ? labels.referenceName : labels.referencePath);
+  std::string out =
+      fmt::format("Comparing \"{}\" and \"{}\"\n", labels.testPath.empty() ? labels.testName : labels.testPath,
+                  labels.referencePath.empty() ? labels.referenceName : labels.referencePath);
   out += fmt::format("  {}x{}, {} valid pixels (sky excluded)\n", c.width, c.height, a.pixels);
   if (a.pixels == 0) return out + "  no valid pixels: nothing to compare\n";
   out += fmt::format("  Mean error = {:.6g} (bias {:+.6g})\n", a.mae, a.bias);
@@ -185,8 +192,8 @@ std::string FormatSummary(const Comparison& c, const CompareLabels& labels) {
   if (a.hasNoise)
     out += fmt::format("  Noise-aware MSE = {:.4g} +- {:.2g} (reference noise RMS {:.4g})\n", a.noiseAwareMse,
                        a.noiseAwareMseSe, a.referenceNoiseRms);
-  out += fmt::format("  {:<13} {:>9} {:>10} {:>10} {:>11} {:>10} {:>8} {:>8}\n", "region", "pixels", "MAE", "RMSE", "bias",
-                     "p99", "PSNR", "SSIM");
+  out += fmt::format("  {:<13} {:>9} {:>10} {:>10} {:>11} {:>10} {:>8} {:>8}\n", "region", "pixels", "MAE", "RMSE",
+                     "bias", "p99", "PSNR", "SSIM");
   for (const RegionMetrics& m : c.regions) {
     if (!m.available) {
       out += fmt::format("  {:<13} {:>9}\n", m.name, "n/a");
@@ -197,19 +204,21 @@ std::string FormatSummary(const Comparison& c, const CompareLabels& labels) {
       out += fmt::format("  {:<13} {:>9}\n", m.name, 0);
       continue;
     }
-    out += fmt::format("  {:<13} {:>9} {:>10.5f} {:>10.5f} {:>+11.5f} {:>10.5f} {:>8.2f} {:>8}\n", m.name, s.pixels, s.mae,
-                       s.rmse, s.bias, s.p99Abs, s.psnrDb, s.hasSsim ? fmt::format("{:.4f}", s.ssim) : "n/a");
+    out += fmt::format("  {:<13} {:>9} {:>10.5f} {:>10.5f} {:>+11.5f} {:>10.5f} {:>8.2f} {:>8}\n", m.name, s.pixels,
+                       s.mae, s.rmse, s.bias, s.p99Abs, s.psnrDb, s.hasSsim ? fmt::format("{:.4f}", s.ssim) : "n/a");
   }
   return out;
 }
 
-nlohmann::json WriteComparison(const std::string& outDir, const AoImage& test, const AoImage& ref, const GBuffer* gbuffer,
-                               const CompareSettings& settings, const CompareLabels& labels, Comparison* result) {
+nlohmann::json WriteComparison(const std::string& outDir, const AoImage& test, const AoImage& ref,
+                               const GBuffer* gbuffer, const CompareSettings& settings, const CompareLabels& labels,
+                               Comparison* result) {
   namespace fs = std::filesystem;
   Comparison c = Compare(test, ref, gbuffer, settings, labels);
   std::error_code ec;
   fs::create_directories(outDir, ec);
-  if (!fs::is_directory(outDir)) throw Error(fmt::format("{}: cannot create the output folder: {}", outDir, ec.message()));
+  if (!fs::is_directory(outDir))
+    throw Error(fmt::format("{}: cannot create the output folder: {}", outDir, ec.message()));
   const fs::path dir(outDir);
   WriteBinaryFile((dir / kTestPng).string(), AccessibilityPng(test.accessibility));
   WriteBinaryFile((dir / kReferencePng).string(), AccessibilityPng(ref.accessibility));
@@ -220,7 +229,8 @@ nlohmann::json WriteComparison(const std::string& outDir, const AoImage& test, c
     img.width = c.width;
     img.height = c.height;
     img.Add("Y", *plane);
-    img.stringAttributes["aoval:quantity"] = std::string(file) == kSignedErrorExr ? "test - reference" : "|test - reference|";
+    img.stringAttributes["aoval:quantity"] =
+        std::string(file) == kSignedErrorExr ? "test - reference" : "|test - reference|";
     WriteExr((dir / file).string(), img);
   }
   nlohmann::json j = ComparisonJson(c, settings, labels);

@@ -1,15 +1,15 @@
 // Colour-mapped error images encoded to PNG in memory with OpenImageIO.
 #include "ao/report/error_maps.h"
 
-#include <algorithm>
-#include <cmath>
-#include <fstream>
-#include <iterator>
-
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "ao/core/exr_io.h"
 
@@ -23,7 +23,8 @@ float SrgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 
 // ColorBrewer RdBu (Brewer, colorbrewer2.org), 5 of its 11-class knots, blue -> white -> red:
 // #053061 #4393c3 #f7f7f7 #d6604d #67001f.
 std::vector<float> DivergingKnots() {
-  const float srgb[5][3] = {{0x05, 0x30, 0x61}, {0x43, 0x93, 0xc3}, {0xf7, 0xf7, 0xf7}, {0xd6, 0x60, 0x4d}, {0x67, 0x00, 0x1f}};
+  const float srgb[5][3] = {
+      {0x05, 0x30, 0x61}, {0x43, 0x93, 0xc3}, {0xf7, 0xf7, 0xf7}, {0xd6, 0x60, 0x4d}, {0x67, 0x00, 0x1f}};
   std::vector<float> knots;
   for (const auto& k : srgb)
     for (float c : k) knots.push_back(SrgbToLinear(c / 255.0f));

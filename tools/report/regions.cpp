@@ -1,10 +1,10 @@
 // Region masks: depth-edge bands, border band, thin geometry, depth bins (definitions in regions.h).
 #include "ao/report/regions.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace ao::report {
 namespace {
@@ -52,7 +52,8 @@ void RegionSettings::Validate() const {
   if (!(radiusWorld > 0)) throw Error(fmt::format("regions.radius: {} is not > 0", radiusWorld));
   if (!(maxRadiusPx >= 1) || !std::isfinite(maxRadiusPx))
     throw Error(fmt::format("regions.max_radius_px: {} is not a finite value >= 1", maxRadiusPx));
-  if (thinMaxPx < 1 || thinMaxPx > 64) throw Error(fmt::format("regions.thin_max_px: {} is outside [1, 64]", thinMaxPx));
+  if (thinMaxPx < 1 || thinMaxPx > 64)
+    throw Error(fmt::format("regions.thin_max_px: {} is outside [1, 64]", thinMaxPx));
   if (depthBins < 1 || depthBins > 16) throw Error(fmt::format("regions.depth_bins: {} is outside [1, 16]", depthBins));
 }
 
@@ -110,7 +111,8 @@ std::vector<Region> ComputeRegions(const Mask& valid, const GBuffer* g, const Re
   add("depth_edges", fmt::format("within {} px of a depth jump > {:g}x or of sky", s.edgeBandPx, s.edgeRelativeJump));
   add("border", "closer to the image border than the projected AO radius");
   add("thin", fmt::format("continuous surface at most {} px wide or tall", s.thinMaxPx));
-  for (int b = 1; b <= s.depthBins; ++b) add(fmt::format("depth_bin_{}", b), fmt::format("depth quantile bin {} of {}", b, s.depthBins));
+  for (int b = 1; b <= s.depthBins; ++b)
+    add(fmt::format("depth_bin_{}", b), fmt::format("depth quantile bin {} of {}", b, s.depthBins));
   if (!g) {
     for (Region& r : regions)
       if (r.name != "all") r.description += " (needs a G-buffer)";

@@ -1,10 +1,10 @@
 // Results-folder loading and the HTML, Markdown and JUnit report writers.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <regex>
-
-#include <fmt/format.h>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
@@ -17,7 +17,9 @@ namespace ao::report {
 namespace fs = std::filesystem;
 namespace {
 
-double Num(const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; }
+double Num(const nlohmann::json& j, const char* k) {
+  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0;
+}
 bool Has(const nlohmann::json& j, const char* k) { return j.is_object() && j.contains(k) && j[k].is_number(); }
 std::string Str(const nlohmann::json& j, const char* k) {
   return j.is_object() && j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string();
@@ -82,9 +84,10 @@ function pick(sel,img){function f(){img.src=document.getElementById(sel.value).s
 r.addEventListener('input',clip);pick(v.querySelector('.left'),top);pick(v.querySelector('.right'),bot);clip();});)";
 
 std::string RegionTable(const nlohmann::json& m) {
-  std::string t = "<table class=\"metrics\">\n<thead><tr><th>region</th><th>pixels</th><th>MAE</th><th>RMSE</th><th>bias</th>"
-                  "<th>max |e| @ (x, y)</th><th>p95 |e|</th><th>p99 |e|</th><th>PSNR dB</th><th>SSIM</th>"
-                  "<th>noise-aware MSE &#177; SE</th><th>ref noise RMS</th></tr></thead>\n<tbody>\n";
+  std::string t =
+      "<table class=\"metrics\">\n<thead><tr><th>region</th><th>pixels</th><th>MAE</th><th>RMSE</th><th>bias</th>"
+      "<th>max |e| @ (x, y)</th><th>p95 |e|</th><th>p99 |e|</th><th>PSNR dB</th><th>SSIM</th>"
+      "<th>noise-aware MSE &#177; SE</th><th>ref noise RMS</th></tr></thead>\n<tbody>\n";
   const nlohmann::json regions = m.contains("regions") ? m["regions"] : nlohmann::json::object();
   for (const std::string& name : RegionOrder(m)) {
     if (!regions.contains(name)) continue;
@@ -100,10 +103,12 @@ std::string RegionTable(const nlohmann::json& m) {
       t += "<td>0</td><td colspan=\"10\" class=\"note\">no pixels in this region</td></tr>\n";
       continue;
     }
-    t += fmt::format("<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} @ ({}, {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
-                     int64_t(Num(s, "pixels")), Fmt(s, "mae"), Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"), Fmt(s, "max_abs"),
-                     int(Num(s, "max_x")), int(Num(s, "max_y")), Fmt(s, "p95_abs"), Fmt(s, "p99_abs"), PsnrText(s),
-                     Fmt(s, "ssim", "{:.4f}"));
+    t += fmt::format(
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} @ ({}, "
+        "{})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
+        int64_t(Num(s, "pixels")), Fmt(s, "mae"), Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"), Fmt(s, "max_abs"),
+        int(Num(s, "max_x")), int(Num(s, "max_y")), Fmt(s, "p95_abs"), Fmt(s, "p99_abs"), PsnrText(s),
+        Fmt(s, "ssim", "{:.4f}"));
     if (Has(s, "noise_aware_mse"))
       t += fmt::format("<td>{:.3g} &#177; {:.2g}</td><td>{:.3g}</td></tr>\n", Num(s, "noise_aware_mse"),
                        Num(s, "noise_aware_mse_se"), Num(s, "reference_noise_rms"));
@@ -114,8 +119,9 @@ std::string RegionTable(const nlohmann::json& m) {
 }
 
 std::string CheckTable(const CheckResult& r) {
-  std::string t = fmt::format("<p class=\"{}\">Regression gate: {} ({} of {} metrics over tolerance)</p>\n",
-                              r.Passed() ? "pass" : "fail", r.Passed() ? "PASS" : "FAIL", r.Regressions(), r.checks.size());
+  std::string t =
+      fmt::format("<p class=\"{}\">Regression gate: {} ({} of {} metrics over tolerance)</p>\n",
+                  r.Passed() ? "pass" : "fail", r.Passed() ? "PASS" : "FAIL", r.Regressions(), r.checks.size());
   if (r.Regressions() == 0) return t;
   t += "<table><thead><tr><th>metric</th><th>value</th><th>baseline</th><th>tolerance</th></tr></thead><tbody>\n";
   for (const MetricCheck& c : r.checks)
@@ -155,7 +161,8 @@ LoadedResults LoadResults(const std::string& dir) {
   LoadedResults r;
   r.dir = dir;
   std::vector<std::string> files;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     if (ec) break;
     if (it->is_regular_file() && it->path().filename() == kMetricsFile) files.push_back(it->path().string());
   }
@@ -210,9 +217,10 @@ std::string HtmlReport(const LoadedResults& r) {
   h += fmt::format("<h1>aoval report{}</h1>\n", scene.empty() ? "" : ": " + XmlEscape(scene));
   std::string version = Str(r.run, "version");
   if (version.empty() && !r.comparisons.empty()) version = Str(r.comparisons.front().metrics, "version");
-  h += fmt::format("<p class=\"note\">aoval {} &#183; all metrics on accessibility A in [0,1] (1 = open), "
-                   "error e = test &#8722; reference, sky excluded. Definitions: docs/report.md.</p>\n",
-                   XmlEscape(version));
+  h += fmt::format(
+      "<p class=\"note\">aoval {} &#183; all metrics on accessibility A in [0,1] (1 = open), "
+      "error e = test &#8722; reference, sky excluded. Definitions: docs/report.md.</p>\n",
+      XmlEscape(version));
   if (!r.credits.empty()) {
     h += "<p class=\"credits\">Models: ";
     for (std::size_t i = 0; i < r.credits.size(); ++i) h += (i ? "; " : "") + XmlEscape(r.credits[i]);
@@ -221,16 +229,19 @@ std::string HtmlReport(const LoadedResults& r) {
 
   // At a glance: one row per comparison.
   if (!r.comparisons.empty()) {
-    h += "<h2>Summary</h2>\n<table class=\"summary\">\n<thead><tr><th>comparison</th><th>pixels</th><th>MAE</th><th>RMSE</th>"
+    h += "<h2>Summary</h2>\n<table "
+         "class=\"summary\">\n<thead><tr><th>comparison</th><th>pixels</th><th>MAE</th><th>RMSE</th>"
          "<th>bias</th><th>p99 |e|</th><th>PSNR dB</th><th>SSIM</th><th>gate</th></tr></thead>\n<tbody>\n";
     for (const LoadedComparison& c : r.comparisons) {
       const nlohmann::json& regions = c.metrics["regions"];
       const nlohmann::json s = regions.contains("all") ? regions["all"] : nlohmann::json::object();
       const CheckResult* cr = FindCheck(r, c);
-      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                       XmlEscape(Title(c)), int64_t(Num(s, "pixels")), Fmt(s, "mae"), Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"),
-                       Fmt(s, "p99_abs"), PsnrText(s), Fmt(s, "ssim", "{:.4f}"),
-                       cr ? (cr->Passed() ? "<span class=\"pass\">pass</span>" : "<span class=\"fail\">FAIL</span>") : "&#8212;");
+      h += fmt::format(
+          "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></"
+          "tr>\n",
+          XmlEscape(Title(c)), int64_t(Num(s, "pixels")), Fmt(s, "mae"), Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"),
+          Fmt(s, "p99_abs"), PsnrText(s), Fmt(s, "ssim", "{:.4f}"),
+          cr ? (cr->Passed() ? "<span class=\"pass\">pass</span>" : "<span class=\"fail\">FAIL</span>") : "&#8212;");
     }
     h += "</tbody>\n</table>\n";
   }
@@ -241,7 +252,8 @@ std::string HtmlReport(const LoadedResults& r) {
     const nlohmann::json images = c.metrics.contains("images") ? c.metrics["images"] : nlohmann::json::object();
     const nlohmann::json maps = c.metrics.contains("error_maps") ? c.metrics["error_maps"] : nlohmann::json::object();
     const std::string testName = Str(c.metrics, "test_name").empty() ? "test" : Str(c.metrics, "test_name");
-    const std::string refName = Str(c.metrics, "reference_name").empty() ? "reference" : Str(c.metrics, "reference_name");
+    const std::string refName =
+        Str(c.metrics, "reference_name").empty() ? "reference" : Str(c.metrics, "reference_name");
     h += fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n", id, XmlEscape(Title(c)));
     struct Img {
       const char* key;
@@ -251,9 +263,10 @@ std::string HtmlReport(const LoadedResults& r) {
     const std::vector<Img> imgs = {
         {"test", testName},
         {"reference", refName},
-        {"error_signed", fmt::format("signed error {} &#8722; {}: blue &#8722;{:g} (too occluded), white 0, red +{:g} (too open); "
-                                     "grey = sky",
-                                     XmlEscape(testName), XmlEscape(refName), ss, ss)},
+        {"error_signed",
+         fmt::format("signed error {} &#8722; {}: blue &#8722;{:g} (too occluded), white 0, red +{:g} (too open); "
+                     "grey = sky",
+                     XmlEscape(testName), XmlEscape(refName), ss, ss)},
         {"error_abs", fmt::format("absolute error on magma: black 0 &#8230; yellow &#8805; {:g}; grey = sky", as)}};
     std::string grid = "<div class=\"grid\">\n";
     std::vector<std::pair<std::string, std::string>> present;  // (element id, caption)
@@ -268,9 +281,9 @@ std::string HtmlReport(const LoadedResults& r) {
       if (std::string(im.key) == "error_abs")
         grid += fmt::format("<img class=\"bar\" alt=\"absolute colour bar\" src=\"data:image/png;base64,{}\">",
                             Base64(ColourBarPng(false, 256, 8)));
-      grid += fmt::format("<figcaption>{}</figcaption></figure>\n", std::string(im.key) == "test" || std::string(im.key) == "reference"
-                                                                        ? XmlEscape(im.caption)
-                                                                        : im.caption);
+      grid += fmt::format(
+          "<figcaption>{}</figcaption></figure>\n",
+          std::string(im.key) == "test" || std::string(im.key) == "reference" ? XmlEscape(im.caption) : im.caption);
       present.emplace_back(eid, im.key);
     }
     grid += "</div>\n";
@@ -283,12 +296,13 @@ std::string HtmlReport(const LoadedResults& r) {
         return o;
       };
       // The viewer's images get their src from the grid's by script: each PNG is embedded once.
-      h += fmt::format("<div class=\"viewer\"><div class=\"stack\"><img class=\"bottom\" alt=\"right\">"
-                       "<img class=\"top\" alt=\"left\"></div>\n"
-                       "<input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"slider\">\n"
-                       "<label>left <select class=\"left\">{}</select></label> "
-                       "<label>right <select class=\"right\">{}</select></label></div>\n",
-                       options(0), options(1));
+      h += fmt::format(
+          "<div class=\"viewer\"><div class=\"stack\"><img class=\"bottom\" alt=\"right\">"
+          "<img class=\"top\" alt=\"left\"></div>\n"
+          "<input type=\"range\" min=\"0\" max=\"100\" value=\"50\" aria-label=\"slider\">\n"
+          "<label>left <select class=\"left\">{}</select></label> "
+          "<label>right <select class=\"right\">{}</select></label></div>\n",
+          options(0), options(1));
     }
     h += grid;
     h += RegionTable(c.metrics);
@@ -299,8 +313,10 @@ std::string HtmlReport(const LoadedResults& r) {
   if (r.sweep.is_object()) {
     h += "<section id=\"sweep\">\n<h2>Time versus error</h2>\n";
     const std::string svg = LogLogPlotSvg(SweepPlot(r.sweep));
-    h += svg.empty() ? "<p class=\"note\">The sweep has no drawable points (time and error must be &gt; 0).</p>\n" : svg;
-    h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction count. "
+    h +=
+        svg.empty() ? "<p class=\"note\">The sweep has no drawable points (time and error must be &gt; 0).</p>\n" : svg;
+    h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction "
+         "count. "
          "Reference: its samples-per-pixel ladder; the dashed horizontal line is the converged reference's own noise "
          "(RMS standard error), below which no error can be resolved.</p>\n";
     if (r.sweep.contains("equal_error") && r.sweep["equal_error"].is_array()) {
@@ -323,16 +339,20 @@ std::string MarkdownSummary(const LoadedResults& r) {
   if (!r.checks.empty()) {
     int reg = 0, total = 0;
     for (const CheckResult& c : r.checks) reg += c.Regressions(), total += int(c.checks.size());
-    md += reg == 0 ? fmt::format("**Regression gate: PASS** ({} metrics within tolerance of {})\n\n", total, r.baselinePath)
-                   : fmt::format("**Regression gate: FAIL** ({} of {} metrics over tolerance of {})\n\n", reg, total, r.baselinePath);
+    md += reg == 0
+              ? fmt::format("**Regression gate: PASS** ({} metrics within tolerance of {})\n\n", total, r.baselinePath)
+              : fmt::format("**Regression gate: FAIL** ({} of {} metrics over tolerance of {})\n\n", reg, total,
+                            r.baselinePath);
     for (const CheckResult& c : r.checks)
       for (const MetricCheck& m : c.checks)
         if (m.regression) md += "- " + m.Describe() + "\n";
     if (reg) md += "\n";
   }
   for (const LoadedComparison& c : r.comparisons) {
-    md += fmt::format("### {}\n\n| region | pixels | MAE | RMSE | bias | p99 abs | PSNR dB | SSIM |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
-                      Title(c));
+    md += fmt::format(
+        "### {}\n\n| region | pixels | MAE | RMSE | bias | p99 abs | PSNR dB | SSIM "
+        "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        Title(c));
     const nlohmann::json& regions = c.metrics["regions"];
     for (const std::string& name : RegionOrder(c.metrics)) {
       if (!regions.contains(name)) continue;
@@ -346,7 +366,8 @@ std::string MarkdownSummary(const LoadedResults& r) {
         continue;
       }
       md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", name, int64_t(Num(s, "pixels")), Fmt(s, "mae"),
-                        Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"), Fmt(s, "p99_abs"), PsnrText(s), Fmt(s, "ssim", "{:.4f}"));
+                        Fmt(s, "rmse"), Fmt(s, "bias", "{:+.5f}"), Fmt(s, "p99_abs"), PsnrText(s),
+                        Fmt(s, "ssim", "{:.4f}"));
     }
     md += "\n";
   }

@@ -1,10 +1,10 @@
 // Log-log line charts as inline SVG, and the time-versus-error chart of a sweep.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
-
-#include <fmt/format.h>
 
 #include "ao/report/report.h"
 #include "xml_util.h"
@@ -51,8 +51,9 @@ std::string LogLogPlotSvg(const PlotSpec& spec) {
       "font-family=\"sans-serif\" font-size=\"11\">\n",
       w, h, w, h);
   s += fmt::format("<title>{}</title>\n", XmlEscape(spec.title));
-  s += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"#fff\" stroke=\"#333\"/>\n",
-                   left, top, pw, ph);
+  s += fmt::format(
+      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"#fff\" stroke=\"#333\"/>\n", left, top,
+      pw, ph);
   // Ticks: every decade; with fewer than 3 decades also 2 and 5 times it.
   auto ticks = [](double l0, double l1) {
     std::vector<double> t;
@@ -68,30 +69,37 @@ std::string LogLogPlotSvg(const PlotSpec& spec) {
   };
   for (double v : ticks(lx0, lx1)) {
     const double px = X(v);
-    s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#ddd\"/>", px, top, top + ph);
-    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", px, top + ph + 15, TickText(v));
+    s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#ddd\"/>", px, top,
+                     top + ph);
+    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", px, top + ph + 15,
+                     TickText(v));
   }
   for (double v : ticks(ly0, ly1)) {
     const double py = Y(v);
-    s += fmt::format("<line x1=\"{1:.1f}\" y1=\"{0:.1f}\" x2=\"{2:.1f}\" y2=\"{0:.1f}\" stroke=\"#ddd\"/>", py, left, left + pw);
+    s += fmt::format("<line x1=\"{1:.1f}\" y1=\"{0:.1f}\" x2=\"{2:.1f}\" y2=\"{0:.1f}\" stroke=\"#ddd\"/>", py, left,
+                     left + pw);
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", left - 5, py + 4, TickText(v));
   }
   s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n", left + pw / 2,
                    h - 12.0, XmlEscape(spec.xLabel));
-  s += fmt::format("<text transform=\"translate(16 {:.1f}) rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
-                   top + ph / 2, XmlEscape(spec.yLabel));
-  s += fmt::format("<text x=\"{:.1f}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
-                   left + pw / 2, XmlEscape(spec.title));
+  s += fmt::format(
+      "<text transform=\"translate(16 {:.1f}) rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
+      top + ph / 2, XmlEscape(spec.yLabel));
+  s += fmt::format(
+      "<text x=\"{:.1f}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
+      left + pw / 2, XmlEscape(spec.title));
 
   double legendY = top + 10;
   const double legendX = left + pw + 12;
   for (const auto& [y, label] : spec.horizontalLines) {
     if (!(y > 0) || !std::isfinite(y)) continue;
-    s += fmt::format("<line class=\"hline\" x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#000\" "
-                     "stroke-dasharray=\"6 4\"/>\n",
-                     left, left + pw, Y(y));
-    s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#000\" stroke-dasharray=\"6 4\"/>",
-                     legendX, legendX + 22, legendY);
+    s += fmt::format(
+        "<line class=\"hline\" x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#000\" "
+        "stroke-dasharray=\"6 4\"/>\n",
+        left, left + pw, Y(y));
+    s += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#000\" stroke-dasharray=\"6 4\"/>",
+        legendX, legendX + 22, legendY);
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", legendX + 28, legendY + 4, XmlEscape(label));
     legendY += 18;
   }
@@ -105,18 +113,20 @@ std::string LogLogPlotSvg(const PlotSpec& spec) {
       const auto [x, y] = ser.points[i];
       if (!(x > 0) || !(y > 0) || !std::isfinite(x) || !std::isfinite(y)) continue;
       path += fmt::format("{}{:.1f},{:.1f} ", path.empty() ? "M" : "L", X(x), Y(y));
-      marks += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3.5\" fill=\"{}\"><title>{}: {:g} ms, {:g}</title></circle>",
-                           X(x), Y(y), c, XmlEscape(ser.name), x, y);
+      marks += fmt::format(
+          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3.5\" fill=\"{}\"><title>{}: {:g} ms, {:g}</title></circle>", X(x),
+          Y(y), c, XmlEscape(ser.name), x, y);
       if (i < ser.pointLabels.size() && !ser.pointLabels[i].empty())
-        marks += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>", X(x) + 5, Y(y) - 5,
-                             XmlEscape(ser.pointLabels[i]));
+        marks += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>", X(x) + 5,
+                             Y(y) - 5, XmlEscape(ser.pointLabels[i]));
     }
     if (path.empty()) continue;
-    s += fmt::format("<path class=\"series\" d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>\n{}\n", path, c,
-                     isBlack ? " stroke-dasharray=\"2 2\"" : "", marks);
-    s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\" stroke-width=\"2\"/>"
-                     "<circle cx=\"{4:.1f}\" cy=\"{2:.1f}\" r=\"3.5\" fill=\"{3}\"/>",
-                     legendX, legendX + 22, legendY, c, legendX + 11);
+    s += fmt::format("<path class=\"series\" d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>\n{}\n", path,
+                     c, isBlack ? " stroke-dasharray=\"2 2\"" : "", marks);
+    s += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{2:.1f}\" x2=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\" stroke-width=\"2\"/>"
+        "<circle cx=\"{4:.1f}\" cy=\"{2:.1f}\" r=\"3.5\" fill=\"{3}\"/>",
+        legendX, legendX + 22, legendY, c, legendX + 11);
     s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", legendX + 28, legendY + 4, XmlEscape(ser.name));
     legendY += 18;
   }
@@ -127,17 +137,21 @@ std::string LogLogPlotSvg(const PlotSpec& spec) {
 PlotSpec SweepPlot(const nlohmann::json& sweep) {
   PlotSpec p;
   const std::string metric = sweep.value("metric", std::string("rmse"));
-  p.title = fmt::format("Time versus {}{}", metric,
-                        sweep.contains("scene") && sweep["scene"].is_string() ? " — " + sweep["scene"].get<std::string>() : "");
+  p.title = fmt::format(
+      "Time versus {}{}", metric,
+      sweep.contains("scene") && sweep["scene"].is_string() ? " — " + sweep["scene"].get<std::string>() : "");
   p.xLabel = "time (ms, median of warm runs)";
   p.yLabel = metric + " vs converged reference";
-  auto num = [](const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; };
+  auto num = [](const nlohmann::json& j, const char* k) {
+    return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0;
+  };
   // HBAO: group by (steps, resolution, blur); order points by directions.
   std::map<std::tuple<int, std::string, bool>, std::vector<const nlohmann::json*>> groups;
   if (sweep.contains("hbao") && sweep["hbao"].is_array()) {
     for (const nlohmann::json& pt : sweep["hbao"]) {
       if (!pt.is_object()) continue;
-      groups[{int(num(pt, "steps")), pt.value("resolution", std::string("full")), pt.value("blur", false)}].push_back(&pt);
+      groups[{int(num(pt, "steps")), pt.value("resolution", std::string("full")), pt.value("blur", false)}].push_back(
+          &pt);
     }
   }
   for (auto& [key, pts] : groups) {

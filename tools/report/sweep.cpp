@@ -1,21 +1,24 @@
 // Sweep bookkeeping: config, grid, shards, Pareto front, equal-error comparisons, merge, CSV.
 #include "ao/report/sweep.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
 
-#include <fmt/format.h>
-
 #include "ao/core/error.h"
+#include "ao/core/run_record.h"
 
 namespace ao::report {
 namespace {
 
-void OnlyKeys(const nlohmann::json& obj, const std::set<std::string>& allowed, const std::string& path, const std::string& where) {
-  if (!obj.is_object()) throw Error(fmt::format("{}: {} must be an object", path, where.empty() ? "the config" : where));
+void OnlyKeys(const nlohmann::json& obj, const std::set<std::string>& allowed, const std::string& path,
+              const std::string& where) {
+  if (!obj.is_object())
+    throw Error(fmt::format("{}: {} must be an object", path, where.empty() ? "the config" : where));
   for (const auto& [k, v] : obj.items())
     if (!allowed.count(k)) throw Error(fmt::format("{}: {}{}: unknown key", path, where.empty() ? "" : where + ".", k));
 }
@@ -38,7 +41,9 @@ std::vector<T> List(const nlohmann::json& obj, const char* key, const std::strin
   return out;
 }
 
-double Num(const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; }
+double Num(const nlohmann::json& j, const char* k) {
+  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0;
+}
 
 }  // namespace
 
@@ -72,9 +77,11 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   for (int v : c.steps)
     if (v < 1 || v > 1024) throw Error(fmt::format("{}: hbao.steps: {} is outside [1, 1024]", path, v));
   for (const std::string& v : c.hbaoResolution)
-    if (v != "full" && v != "half") throw Error(fmt::format("{}: hbao.resolution: \"{}\" is not full or half", path, v));
+    if (v != "full" && v != "half")
+      throw Error(fmt::format("{}: hbao.resolution: \"{}\" is not full or half", path, v));
   for (double v : c.radius)
-    if (!(v > 0) || !std::isfinite(v)) throw Error(fmt::format("{}: hbao.radius: {} is not a finite value > 0", path, v));
+    if (!(v > 0) || !std::isfinite(v))
+      throw Error(fmt::format("{}: hbao.radius: {} is not a finite value > 0", path, v));
   for (double v : c.angleBiasDeg)
     if (!(v >= 0 && v < 90)) throw Error(fmt::format("{}: hbao.angle_bias_deg: {} is outside [0, 90)", path, v));
   const nlohmann::json r = j.contains("reference") ? j["reference"] : nlohmann::json::object();
@@ -174,11 +181,12 @@ std::pair<double, double> MedianAndSpread(std::vector<double> t) {
   return {median, 0.5 * (t.back() - t.front())};
 }
 
-nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::json>& recordsIn, const nlohmann::json& noiseFloors,
-                             std::pair<int, int> shard, int gridSize) {
+nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::json>& recordsIn,
+                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize) {
   std::vector<nlohmann::json> records = recordsIn;
-  std::sort(records.begin(), records.end(),
-            [](const nlohmann::json& a, const nlohmann::json& b) { return a["index"].get<int>() < b["index"].get<int>(); });
+  std::sort(records.begin(), records.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["index"].get<int>() < b["index"].get<int>();
+  });
   nlohmann::json hbao = nlohmann::json::array(), ref = nlohmann::json::array();
   for (const nlohmann::json& r : records) (r["kind"] == "hbao" ? hbao : ref).push_back(r);
   const std::string& m = c.metric;
@@ -190,14 +198,16 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
   for (const nlohmann::json& a : hbao) {
     bool dominated = false;
     for (const nlohmann::json& b : hbao) {
-      if (&a == &b || Num(a, "radius") != Num(b, "radius") || Num(a, "angle_bias_deg") != Num(b, "angle_bias_deg")) continue;
+      if (&a == &b || Num(a, "radius") != Num(b, "radius") || Num(a, "angle_bias_deg") != Num(b, "angle_bias_deg"))
+        continue;
       const double ta = Num(a, "time_ms"), tb = Num(b, "time_ms"), ea = Num(a, m.c_str()), eb = Num(b, m.c_str());
       if (tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
     }
     if (!dominated) front.push_back(&a);
   }
-  std::stable_sort(front.begin(), front.end(),
-                   [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "time_ms") < Num(*b, "time_ms"); });
+  std::stable_sort(front.begin(), front.end(), [](const nlohmann::json* a, const nlohmann::json* b) {
+    return Num(*a, "time_ms") < Num(*b, "time_ms");
+  });
   for (const nlohmann::json* p : front) pareto.push_back((*p)["index"]);
 
   // Equal error: the reference time for the same error, interpolating log(time) linearly in
@@ -206,7 +216,8 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
   for (const nlohmann::json* p : front) {
     std::vector<const nlohmann::json*> ladder;
     for (const nlohmann::json& r : ref)
-      if (Num(r, "radius") == Num(*p, "radius") && Num(r, "angle_bias_deg") == Num(*p, "angle_bias_deg")) ladder.push_back(&r);
+      if (Num(r, "radius") == Num(*p, "radius") && Num(r, "angle_bias_deg") == Num(*p, "angle_bias_deg"))
+        ladder.push_back(&r);
     std::stable_sort(ladder.begin(), ladder.end(),
                      [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "spp") < Num(*b, "spp"); });
     const double e = Num(*p, m.c_str()), t = Num(*p, "time_ms");
@@ -217,13 +228,15 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
     if (ladder.empty() || !(e > 0)) continue;
     if (e >= Num(*ladder.front(), m.c_str())) {
       entry["reference_time_ms_at_most"] = Num(*ladder.front(), "time_ms");
-      text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer's cheapest ladder point ({} spp, {:.3g} ms) is "
-                         "already at least as accurate",
-                         who, m, e, t, int64_t(Num(*ladder.front(), "spp")), Num(*ladder.front(), "time_ms"));
+      text = fmt::format(
+          "{} reaches {} {:.4g} in {:.3g} ms; the ray tracer's cheapest ladder point ({} spp, {:.3g} ms) is "
+          "already at least as accurate",
+          who, m, e, t, int64_t(Num(*ladder.front(), "spp")), Num(*ladder.front(), "time_ms"));
     } else if (e < Num(*ladder.back(), m.c_str())) {
       entry["reference_time_ms_at_least"] = Num(*ladder.back(), "time_ms");
-      text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs more than {:.3g} ms ({} spp, the ladder's end)",
-                         who, m, e, t, Num(*ladder.back(), "time_ms"), int64_t(Num(*ladder.back(), "spp")));
+      text = fmt::format(
+          "{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs more than {:.3g} ms ({} spp, the ladder's end)", who,
+          m, e, t, Num(*ladder.back(), "time_ms"), int64_t(Num(*ladder.back(), "spp")));
     } else {
       for (std::size_t i = 0; i + 1 < ladder.size(); ++i) {
         const double e0 = Num(*ladder[i], m.c_str()), e1 = Num(*ladder[i + 1], m.c_str());
@@ -232,8 +245,9 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
         const double f = e0 == e1 ? 0.0 : (std::log(e) - std::log(e0)) / (std::log(e1) - std::log(e0));
         const double tr = std::exp(std::log(t0) + f * (std::log(t1) - std::log(t0)));
         entry["reference_time_ms"] = tr;
-        text = fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs {:.3g} ms for the same {} ({:.0f}x)", who,
-                           m, e, t, tr, m, t > 0 ? tr / t : 0.0);
+        text =
+            fmt::format("{} reaches {} {:.4g} in {:.3g} ms; the ray tracer needs {:.3g} ms for the same {} ({:.0f}x)",
+                        who, m, e, t, tr, m, t > 0 ? tr / t : 0.0);
         break;
       }
     }
@@ -242,10 +256,18 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
     equal.push_back(entry);
   }
 
-  nlohmann::json out = {{"tool", "aoval"}, {"command", "sweep"}, {"config", c.source}, {"scene", c.scene},
-                        {"definition", c.definition}, {"metric", m}, {"grid_size", gridSize}, {"hbao", hbao},
-                        {"reference", ref}, {"pareto_hbao", pareto}, {"equal_error", equal},
-                        {"noise_floors", noiseFloors.is_object() ? noiseFloors : nlohmann::json::object()}};
+  // The run-record header (tool, version, build type) is the same for every shard of one build.
+  nlohmann::json out = NewRunRecord("sweep");
+  out.update({{"config", c.source},
+              {"scene", c.scene},
+              {"definition", c.definition},
+              {"metric", m},
+              {"grid_size", gridSize},
+              {"hbao", hbao},
+              {"reference", ref},
+              {"pareto_hbao", pareto},
+              {"equal_error", equal},
+              {"noise_floors", noiseFloors.is_object() ? noiseFloors : nlohmann::json::object()}});
   if (noiseFloors.is_object() && !noiseFloors.empty()) out["reference_noise_floor"] = noiseFloors.begin().value();
   if (shard.second > 1) out["shard"] = {{"index", shard.first}, {"count", shard.second}};
   return out;
@@ -257,10 +279,12 @@ nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std:
   const nlohmann::json& first = shards.front();
   for (std::size_t i = 0; i < shards.size(); ++i) {
     const nlohmann::json& s = shards[i];
-    if (!s.is_object() || !s.contains("config") || !s.contains("grid_size") || !s.contains("hbao") || !s.contains("reference"))
+    if (!s.is_object() || !s.contains("config") || !s.contains("grid_size") || !s.contains("hbao") ||
+        !s.contains("reference"))
       throw Error(fmt::format("{}: not a sweep.json (needs config, grid_size, hbao, reference)", paths[i]));
     if (s["config"] != first["config"]) throw Error(fmt::format("{}: config differs from {}", paths[i], paths[0]));
-    if (s["grid_size"] != first["grid_size"]) throw Error(fmt::format("{}: grid_size differs from {}", paths[i], paths[0]));
+    if (s["grid_size"] != first["grid_size"])
+      throw Error(fmt::format("{}: grid_size differs from {}", paths[i], paths[0]));
   }
   const int count = first.contains("shard") ? first["shard"]["count"].get<int>() : 1;
   std::set<int> seenShards;
@@ -287,7 +311,9 @@ nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std:
   }
   const int grid = first["grid_size"].get<int>();
   for (int i = 0; i < grid; ++i)
-    if (!seen.count(i)) throw Error(fmt::format("sweep merge: point {} of {} is missing (shard {}/{} not given?)", i, grid, i % count, count));
+    if (!seen.count(i))
+      throw Error(
+          fmt::format("sweep merge: point {} of {} is missing (shard {}/{} not given?)", i, grid, i % count, count));
   const SweepConfig config = ParseSweepConfig(first["config"], paths[0] + " (config)");
   SweepConfig c = config;
   c.scene = first.value("scene", config.scene);
@@ -295,22 +321,28 @@ nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std:
 }
 
 std::string SweepCsv(const nlohmann::json& sweep) {
-  std::string csv = "index,kind,directions,steps,resolution,blur,radius,angle_bias_deg,spp,time_ms,time_ms_spread,rmse,mae,bias,p99_abs,ssim,noise_aware_mse\n";
+  std::string csv =
+      "index,kind,directions,steps,resolution,blur,radius,angle_bias_deg,spp,time_ms,time_ms_spread,rmse,mae,bias,p99_"
+      "abs,ssim,noise_aware_mse\n";
   std::vector<const nlohmann::json*> all;
   for (const char* kind : {"hbao", "reference"})
     if (sweep.contains(kind))
       for (const nlohmann::json& r : sweep[kind]) all.push_back(&r);
-  std::stable_sort(all.begin(), all.end(),
-                   [](const nlohmann::json* a, const nlohmann::json* b) { return (*a)["index"].get<int>() < (*b)["index"].get<int>(); });
-  auto n = [](const nlohmann::json& r, const char* k) { return r.contains(k) && r[k].is_number() ? fmt::format("{:.9g}", r[k].get<double>()) : std::string(); };
+  std::stable_sort(all.begin(), all.end(), [](const nlohmann::json* a, const nlohmann::json* b) {
+    return (*a)["index"].get<int>() < (*b)["index"].get<int>();
+  });
+  auto n = [](const nlohmann::json& r, const char* k) {
+    return r.contains(k) && r[k].is_number() ? fmt::format("{:.9g}", r[k].get<double>()) : std::string();
+  };
   for (const nlohmann::json* p : all) {
     const nlohmann::json& r = *p;
     const bool h = r["kind"] == "hbao";
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r["index"].get<int>(), r["kind"].get<std::string>(),
-                       h ? n(r, "directions") : "", h ? n(r, "steps") : "", h ? r["resolution"].get<std::string>() : "",
-                       h ? (r["blur"].get<bool>() ? "1" : "0") : "", n(r, "radius"), n(r, "angle_bias_deg"), h ? "" : n(r, "spp"),
-                       n(r, "time_ms"), n(r, "time_ms_spread"), n(r, "rmse"), n(r, "mae"), n(r, "bias"), n(r, "p99_abs"),
-                       n(r, "ssim"), n(r, "noise_aware_mse"));
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r["index"].get<int>(),
+                       r["kind"].get<std::string>(), h ? n(r, "directions") : "", h ? n(r, "steps") : "",
+                       h ? r["resolution"].get<std::string>() : "", h ? (r["blur"].get<bool>() ? "1" : "0") : "",
+                       n(r, "radius"), n(r, "angle_bias_deg"), h ? "" : n(r, "spp"), n(r, "time_ms"),
+                       n(r, "time_ms_spread"), n(r, "rmse"), n(r, "mae"), n(r, "bias"), n(r, "p99_abs"), n(r, "ssim"),
+                       n(r, "noise_aware_mse"));
   }
   return csv;
 }

@@ -11,10 +11,9 @@
 //   tolerance; zero -> |value| > |baseline| + tolerance. "manual": true keeps the tolerance on --update.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace ao::report {
 
@@ -43,7 +42,7 @@ struct MetricCheck {
   double baseline = 0;
   double tolerance = 0;
   bool regression = false;
-  bool improved = false;  // better than baseline by more than the tolerance: consider --update
+  bool improved = false;         // better than baseline by more than the tolerance: consider --update
   std::string Describe() const;  // one readable line
 };
 
@@ -64,7 +63,8 @@ CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metri
 
 // Returns `baseline` (null or empty: a new one) with the comparison of `metrics` replaced by its
 // current values and default tolerances (entries marked "manual" keep their tolerance).
-nlohmann::json UpdateBaseline(const nlohmann::json& baseline, const nlohmann::json& metrics, const std::string& metricsPath);
+nlohmann::json UpdateBaseline(const nlohmann::json& baseline, const nlohmann::json& metrics,
+                              const std::string& metricsPath);
 
 // Metrics files to check: `path` itself if it is a file, else every metrics.json under it
 // (sorted). Throws ao::Error when none is found.

@@ -2,10 +2,9 @@
 // metrics JSON and the idiff-style summary (`aoval compare`; `aoval run` and `aoval sweep` call it).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
@@ -16,19 +15,19 @@
 namespace ao::report {
 
 struct CompareSettings {
-  RegionSettings regions;                   // region definitions (radius for the border band)
-  SsimSettings ssim;                        // Wang et al. 2004 defaults
+  RegionSettings regions;                    // region definitions (radius for the border band)
+  SsimSettings ssim;                         // Wang et al. 2004 defaults
   double signedScale = kDefaultSignedScale;  // default 0.25: signed map spans [-s, +s]; > 0
   double absScale = kDefaultAbsScale;        // default 0.25: absolute map spans [0, s]; > 0
 };
 
 // Names that end up in the JSON and the report; all optional except for readable messages.
 struct CompareLabels {
-  std::string scene;          // e.g. "crease" or "sponza"; baselines are keyed by scene/label
-  std::string label;          // e.g. "hbao-vs-reference_hbao"
-  std::string testName = "test";            // shown in tables and messages
+  std::string scene;              // e.g. "crease" or "sponza"; baselines are keyed by scene/label
+  std::string label;              // e.g. "hbao-vs-reference_hbao"
+  std::string testName = "test";  // shown in tables and messages
   std::string referenceName = "reference";
-  std::string testPath;       // source files, recorded in the JSON when known
+  std::string testPath;  // source files, recorded in the JSON when known
   std::string referencePath;
   std::string gbufferPath;
 };
@@ -70,7 +69,7 @@ std::string FormatSummary(const Comparison& c, const CompareLabels& labels);
 // Writes the comparison folder of layout.h into outDir (created if missing): metrics.json, the
 // previews, error PNGs and error EXRs, each atomically. Returns the metrics JSON written.
 nlohmann::json WriteComparison(const std::string& outDir, const AoImage& test, const AoImage& reference,
-                               const GBuffer* gbuffer, const CompareSettings& settings,
-                               const CompareLabels& labels, Comparison* result = nullptr);
+                               const GBuffer* gbuffer, const CompareSettings& settings, const CompareLabels& labels,
+                               Comparison* result = nullptr);
 
 }  // namespace ao::report

@@ -20,10 +20,10 @@ inline constexpr double kPsnrCapDb = 999.0;
 // SSIM constants, Wang, Bovik, Sheikh, Simoncelli, "Image quality assessment: from error
 // visibility to structural similarity", IEEE TIP 13(4), 2004, section III.C and eq. 13.
 struct SsimSettings {
-  int windowRadius = 5;   // default 5: an 11x11 window (Wang et al. 2004); range [1, 64] px
-  double sigma = 1.5;     // default 1.5 px: std dev of the circular-symmetric Gaussian weights; > 0
-  double k1 = 0.01;       // default 0.01 (Wang et al.): C1 = (K1 L)^2
-  double k2 = 0.03;       // default 0.03 (Wang et al.): C2 = (K2 L)^2
+  int windowRadius = 5;       // default 5: an 11x11 window (Wang et al. 2004); range [1, 64] px
+  double sigma = 1.5;         // default 1.5 px: std dev of the circular-symmetric Gaussian weights; > 0
+  double k1 = 0.01;           // default 0.01 (Wang et al.): C1 = (K1 L)^2
+  double k2 = 0.03;           // default 0.03 (Wang et al.): C2 = (K2 L)^2
   double dynamicRange = 1.0;  // L, default 1: accessibility spans [0,1]
 };
 
@@ -50,16 +50,16 @@ struct MetricInputs {
 // Statistics of e = test - reference over one pixel set. When pixels == 0 all other fields are 0.
 struct ErrorStats {
   std::int64_t pixels = 0;
-  double mae = 0;      // mean |e|
-  double mse = 0;      // mean e^2
-  double rmse = 0;     // sqrt(mse)
-  double bias = 0;     // mean e (signed: > 0 means the test is too open/bright)
-  double maxAbs = 0;   // max |e|, at (maxX, maxY): the first such pixel in raster order
+  double mae = 0;     // mean |e|
+  double mse = 0;     // mean e^2
+  double rmse = 0;    // sqrt(mse)
+  double bias = 0;    // mean e (signed: > 0 means the test is too open/bright)
+  double maxAbs = 0;  // max |e|, at (maxX, maxY): the first such pixel in raster order
   int maxX = -1;
   int maxY = -1;
-  double p95Abs = 0;   // nearest-rank percentiles of |e|: the ceil(p/100 * n)-th smallest value
+  double p95Abs = 0;  // nearest-rank percentiles of |e|: the ceil(p/100 * n)-th smallest value
   double p99Abs = 0;
-  double psnrDb = 0;   // 10 log10(1 / mse), peak 1; kPsnrCapDb when mse == 0
+  double psnrDb = 0;             // 10 log10(1 / mse), peak 1; kPsnrCapDb when mse == 0
   bool hasSsim = false;          // false when no valid 11x11 window is centred in the set
   double ssim = 0;               // mean local SSIM over window centres in the set
   std::int64_t ssimWindows = 0;  // number of those centres

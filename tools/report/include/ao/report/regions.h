@@ -13,19 +13,21 @@
 namespace ao::report {
 
 struct RegionSettings {
-  double edgeRelativeJump = 0.1;  // default 0.1, range (0, inf): 4-neighbours p, q form a depth
-                                  // edge when |z_p - z_q| / min(z_p, z_q) exceeds it, or q is sky
-  int edgeBandPx = 4;             // default 4 px, range [0, 256]: band = valid pixels within this
-                                  // Chebyshev distance of an edge pixel (halos reach about here)
-  double radiusWorld = std::numeric_limits<double>::infinity();  // AO radius R, world units, > 0;
-                                  // +inf (unknown) makes the border band maxRadiusPx wide
-  double maxRadiusPx = 64.0;      // default 64 px, range [1, inf): clamp of the projected radius,
-                                  // as HBAO clamps its screen-space radius
-  int thinMaxPx = 3;              // default 3 px, range [1, 64]: thin = a continuous run (no edge,
-                                  // no sky) of at most this many pixels, horizontally or vertically,
-                                  // not touching the image border
-  int depthBins = 4;              // default 4, range [1, 16]: bins of equal pixel count by depth
-  void Validate() const;          // throws ao::Error naming the field
+  static constexpr double kUnknownRadius = std::numeric_limits<double>::infinity();
+
+  double edgeRelativeJump = 0.1;        // default 0.1, range (0, inf): 4-neighbours p, q form a depth
+                                        // edge when |z_p - z_q| / min(z_p, z_q) exceeds it, or q is sky
+  int edgeBandPx = 4;                   // default 4 px, range [0, 256]: band = valid pixels within this
+                                        // Chebyshev distance of an edge pixel (halos reach about here)
+  double radiusWorld = kUnknownRadius;  // AO radius R, world units, > 0; default +inf (unknown):
+                                        // the border band is then maxRadiusPx wide
+  double maxRadiusPx = 64.0;            // default 64 px, range [1, inf): clamp of the projected radius, as
+                                        // HBAO clamps its screen-space radius
+  int thinMaxPx = 3;                    // default 3 px, range [1, 64]: thin = a continuous run (no edge, no
+                                        // sky) of at most this many pixels, horizontally or vertically, not
+                                        // touching the image border
+  int depthBins = 4;                    // default 4, range [1, 16]: bins of equal pixel count by depth
+  void Validate() const;                // throws ao::Error naming the field
 };
 
 struct Region {

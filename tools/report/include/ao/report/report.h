@@ -3,11 +3,10 @@
 // from a results folder laid out as layout.h says.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "ao/report/check.h"
 
@@ -15,15 +14,15 @@ namespace ao::report {
 
 // A log-log line chart as inline SVG: axes with decade (and 2, 5) ticks, labels, legend.
 struct PlotSeries {
-  std::string name;                                // legend entry
-  std::vector<std::pair<double, double>> points;   // (x, y), both > 0; drawn in the given order
-  std::vector<std::string> pointLabels;            // empty, or one short label per point
+  std::string name;                               // legend entry
+  std::vector<std::pair<double, double>> points;  // (x, y), both > 0; drawn in the given order
+  std::vector<std::string> pointLabels;           // empty, or one short label per point
   bool dashed = false;
 };
 struct PlotSpec {
   std::string title;
-  std::string xLabel;                              // e.g. "time per frame (ms)"
-  std::string yLabel;                              // e.g. "RMSE vs converged reference"
+  std::string xLabel;  // e.g. "time per frame (ms)"
+  std::string yLabel;  // e.g. "RMSE vs converged reference"
   std::vector<PlotSeries> series;
   std::vector<std::pair<double, std::string>> horizontalLines;  // (y > 0, label), dashed
   int widthPx = 720;

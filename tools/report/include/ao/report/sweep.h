@@ -19,23 +19,22 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace ao::report {
 
 struct SweepConfig {
-  nlohmann::json source;         // the config as parsed (recorded in sweep.json)
-  std::string scene;             // resolved SCENE argument
-  std::vector<int> resolution;   // empty or {w, h}
+  nlohmann::json source;        // the config as parsed (recorded in sweep.json)
+  std::string scene;            // resolved SCENE argument
+  std::vector<int> resolution;  // empty or {w, h}
   std::string definition = "hbao";
   std::string metric = "rmse";
   std::vector<int> directions{6}, steps{6};
   std::vector<std::string> hbaoResolution{"half"};
   std::vector<bool> blur{true};
-  std::vector<double> radius;    // empty: the scene's default
+  std::vector<double> radius;  // empty: the scene's default
   std::vector<double> angleBiasDeg{0.0};
   std::vector<std::int64_t> spp{16, 64, 256};
   std::int64_t convergedSpp = 2048;
@@ -48,13 +47,13 @@ SweepConfig ParseSweepConfig(const nlohmann::json& json, const std::string& path
 
 struct SweepPoint {
   int index = 0;
-  std::string kind;          // "hbao" | "reference"
-  double radius = 0;         // world units; 0 = the scene's default (resolved by the runner)
+  std::string kind;   // "hbao" | "reference"
+  double radius = 0;  // world units; 0 = the scene's default (resolved by the runner)
   double angleBiasDeg = 0;
-  int directions = 0, steps = 0;   // hbao
-  std::string resolution;          // hbao: "full" | "half"
-  bool blur = false;               // hbao
-  std::int64_t spp = 0;            // reference
+  int directions = 0, steps = 0;  // hbao
+  std::string resolution;         // hbao: "full" | "half"
+  bool blur = false;              // hbao
+  std::int64_t spp = 0;           // reference
 };
 std::vector<SweepPoint> EnumerateGrid(const SweepConfig& config);
 
