@@ -45,7 +45,8 @@ nlohmann::json ReadJson(const std::string& path) {
   const std::string text = ReadTextFile(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for numbers such as 1e400 that overflow a double.
     throw Error(fmt::format("{}: not valid JSON: {}", path, e.what()));
   }
 }
