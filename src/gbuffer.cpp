@@ -11,6 +11,7 @@
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
+#include "ao/core/memory.h"
 
 namespace ao {
 
@@ -142,12 +143,18 @@ GBuffer ReadGBuffer(const std::string& path) {
   const bool haveN = nch[0] && nch[1] && nch[2];
   const bool haveP = pch[0] && pch[1] && pch[2];
   const bool haveS = sch[0] && sch[1] && sch[2];
+  // The file's planes stay while the G-buffer's 11 (+3 shading) planes are filled.
+  CheckMemory(4.0 * double(img.width) * double(img.height) * double(img.channels.size() + 14),
+              fmt::format("{} ({}x{}) G-buffer", path, img.width, img.height));
   g.Allocate(cam, haveS);
   const int w = img.width, h = img.height;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const float d = (*z)(x, y);
       if (std::isnan(d)) throw Error(fmt::format("{}: Z is NaN at pixel ({}, {})", path, x, y));
+      // Ids are integers stored as float (exact to 2^24); NaN or one beyond int32 cannot be cast.
+      if (idp && !((*idp)(x, y) >= -2147483648.0f && (*idp)(x, y) < 2147483648.0f))
+        throw Error(fmt::format("{}: id is not a finite integer at pixel ({}, {})", path, x, y));
       const bool sky = !(d > 0.0f) || std::isinf(d) || (idp && (*idp)(x, y) < 0.0f);
       if (sky) continue;
       g.depth(x, y) = d;
