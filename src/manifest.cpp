@@ -14,6 +14,7 @@
 #include "ao/core/builtin.h"
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
+#include "ao/core/memory.h"
 #include "ao/core/run_record.h"
 
 namespace ao {
@@ -291,15 +292,27 @@ ResolvedScene ResolveScene(const Manifest& manifest, std::optional<std::array<in
   const std::string origin = manifest.path.empty() ? manifest.model : manifest.path;
   Camera cam;
   bool haveCamera = false;
+  // Errors about a manifest file's builtin or model also name the manifest.
+  const bool fromFile = !manifest.path.empty() && manifest.path.rfind("builtin:", 0) != 0;
+  auto named = [&](auto&& make) {
+    try {
+      return make();
+    } catch (const Error& e) {
+      if (!fromFile) throw;
+      throw Error(fmt::format("{}: {}", manifest.path, e.what()));
+    }
+  };
   if (!manifest.builtinName.empty()) {
-    BuiltinScene b = manifest.path.rfind("builtin:", 0) == 0 ? MakeBuiltinFromSpec(manifest.path)
-                                                             : MakeBuiltin(manifest.builtinName, manifest.builtinParams);
+    BuiltinScene b = named([&] {
+      return manifest.path.rfind("builtin:", 0) == 0 ? MakeBuiltinFromSpec(manifest.path)
+                                                     : MakeBuiltin(manifest.builtinName, manifest.builtinParams);
+    });
     out.scene = std::move(b.scene);
     out.defaultRadiusWorld = b.radiusWorld;
     cam = b.camera;
     haveCamera = true;
   } else {
-    out.scene = LoadModel(manifest.model);
+    out.scene = named([&] { return LoadModel(manifest.model); });
     const double diag = out.scene.WorldBounds().Diagonal();
     if (!(diag > 0.0) || !std::isfinite(diag)) throw Error(fmt::format("{}: the model's bounds are empty or not finite", manifest.model));
     out.defaultRadiusWorld = 0.05 * diag;  // 5% of the diagonal: local contact shadows, not sky visibility
@@ -344,6 +357,10 @@ ResolvedScene ResolveScene(const Manifest& manifest, std::optional<std::array<in
   if (manifest.resolution) cam.width = (*manifest.resolution)[0], cam.height = (*manifest.resolution)[1];
   if (resolution) cam.width = (*resolution)[0], cam.height = (*resolution)[1];
   cam.Validate(origin.c_str());
+  // Rendering this camera holds at least the G-buffer (11 floats a pixel), the primary hits and
+  // the EXR write buffers; 32 floats a pixel bound them. Refused here, before any command allocates.
+  CheckMemory(32.0 * 4.0 * double(cam.width) * double(cam.height),
+              fmt::format("{}: {}x{} image", origin, cam.width, cam.height));
   out.camera = cam;
   return out;
 }
