@@ -10,6 +10,7 @@
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/manifest.h"
+#include "ao/core/memory.h"
 #include "ao/core/parallel.h"
 #include "ao/core/run_record.h"
 #include "ao/hbao/hbao.h"
@@ -113,6 +114,16 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double t0 = NowMs();
       const GBuffer g = ReadGBuffer(a->gbuffer);
       const double tRead = NowMs();
+      {
+        // hbao.cpp's working set: 8 padded planes at AO resolution with an apron of the clamped
+        // radius (+2, rounded up to 16), then upsampled, blurred and output planes at full size.
+        const int scale = s.resolution == HbaoResolution::kHalf ? 2 : 1;
+        const double w = std::ceil(double(g.Width()) / scale), h = std::ceil(double(g.Height()) / scale);
+        const double apron = std::min(s.maxRadiusPx, std::sqrt(w * w + h * h) + 1.0) + 18.0;
+        const double bytes = 4.0 * (8.0 * (w + 2.0 * apron + 16.0) * (h + 2.0 * apron) +
+                                    6.0 * double(g.Width()) * double(g.Height()));
+        CheckMemory(bytes, fmt::format("{} ({}x{}): HBAO", a->gbuffer, g.Width(), g.Height()));
+      }
       HbaoResult r = RunHbao(g, s);
       std::vector<double> prep{r.timings.prepareMs}, ao{r.timings.aoMs}, up{r.timings.upsampleMs},
           blur{r.timings.blurMs}, total{r.timings.totalMs};

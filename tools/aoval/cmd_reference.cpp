@@ -9,6 +9,7 @@
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/manifest.h"
+#include "ao/core/memory.h"
 #include "ao/core/parallel.h"
 #include "ao/core/progress.h"
 #include "ao/core/run_record.h"
@@ -94,6 +95,10 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (!a->resolution.empty()) res = ParseResolution(a->resolution);
       const ResolvedScene resolved = ResolveScene(ManifestFromArgument(a->scene), res);
       const Manifest& m = resolved.manifest;
+      // Primary hits (~16 floats), per-pixel sampler state and error bars, the AO image with
+      // stderr and spp: 64 floats a pixel bound them, as for `aoval run`.
+      CheckMemory(64.0 * 4.0 * double(resolved.camera.width) * double(resolved.camera.height),
+                  fmt::format("{}: {}x{} reference", a->scene, resolved.camera.width, resolved.camera.height));
 
       // Definition: preset, then the manifest's "ao" (custom only), then explicit options.
       const std::string defName = oDef->count() ? a->definition : m.ao.definition.value_or("hbao");
