@@ -1,1 +1,12 @@
 set_property(DIRECTORY PROPERTY LABELS cli)
+# End-to-end tests of the `aoval` executable: they run the built binary (ao::test::AovalExe()),
+# so each depends on the aoval target.
+add_library(ao_cli_test_support STATIC cli_support.cpp)
+target_link_libraries(ao_cli_test_support PUBLIC ao_test_support)
+target_include_directories(ao_cli_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(t cli_usage_test cli_bad_input_test cli_pipeline_test)
+  ao_add_gtest(${t} KIND unit SOURCES ${t}.cpp LIBS ao_cli_test_support ao_core)
+  add_dependencies(${t} aoval)
+endforeach()
+ao_add_gtest(cli_determinism_test KIND determinism SOURCES cli_determinism_test.cpp LIBS ao_cli_test_support ao_core)
+add_dependencies(cli_determinism_test aoval)

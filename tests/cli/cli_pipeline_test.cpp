@@ -1,0 +1,163 @@
+// Smoke test of the main pipeline through the executable: gbuffer -> hbao -> reference -> compare,
+// then `aoval run`, whose results folder must hold run.json, report.html, summary.md and one
+// metrics.json per comparison, every JSON parsing without a NaN; and `aoval run` failing must not
+// touch an earlier results folder nor leave a temporary one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ao/core/exr_io.h"
+#include "ao/core/run_record.h"
+#include "cli_support.h"
+#include "support.h"
+
+namespace ao::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every number in `j` is finite, and no value is null (WriteJson refuses non-finite numbers, but
+// a NaN serialised by another path would come back as null).
+void ExpectFiniteJson(const nlohmann::json& j, const std::string& where) {
+  if (j.is_null()) {
+    ADD_FAILURE() << where << " is null";
+  }
+  if (j.is_number()) {
+    EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  }
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) ExpectFiniteJson(*it, where + "." + it.key());
+  if (j.is_array())
+    for (std::size_t i = 0; i < j.size(); ++i) ExpectFiniteJson(j[i], where + "[" + std::to_string(i) + "]");
+}
+
+// Reads and checks a JSON file the way a user's script would: strict parse, then no NaN text.
+void ExpectCleanJsonFile(const std::string& path) {
+  const std::string text = ReadFile(path);
+  EXPECT_EQ(text.find("NaN"), std::string::npos) << path;
+  EXPECT_EQ(text.find("nan"), std::string::npos) << path;
+  ExpectFiniteJson(ReadJson(path), path);
+}
+
+void ExpectAoInRange(const std::string& path) {
+  const AoImage img = ReadAoExr(path);
+  ASSERT_FALSE(img.accessibility.empty()) << path;
+  for (float v : img.accessibility.data) ASSERT_TRUE(v >= 0.0f && v <= 1.0f) << path;
+}
+
+TEST(CliPipeline, GbufferHbaoReferenceCompare) {
+  const std::string dir = ScratchDir("cli_pipeline");
+  const std::string gb = dir + "/gb.exr", hb = dir + "/hbao.exr", ref = dir + "/ref.exr";
+  AovalResult r = RunAoval({"--json", dir + "/gb.json", "gbuffer", "builtin:crease", "--resolution", "48x32", "--out", gb});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  r = RunAoval({"--json", dir + "/hbao.json", "hbao", gb, "--out", hb});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  r = RunAoval({"--json", dir + "/ref.json", "reference", "builtin:crease", "--resolution", "48x32", "--spp", "16",
+                "--out", ref});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  r = RunAoval({"--json", dir + "/cmp.json", "compare", hb, ref, "--gbuffer", gb, "--out-dir", dir + "/cmp"});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  EXPECT_FALSE(HasSanitizerReport(r.err)) << r.err;
+  ExpectAoInRange(hb);
+  ExpectAoInRange(ref);
+  const ChannelImage g = ReadExr(gb);
+  EXPECT_EQ(g.width, 48);
+  EXPECT_EQ(g.height, 32);
+  for (const char* ch : {"Z", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "id"}) EXPECT_NE(g.Find(ch), nullptr) << ch;
+  for (const char* j : {"gb.json", "hbao.json", "ref.json", "cmp.json", "cmp/metrics.json"})
+    ExpectCleanJsonFile(dir + "/" + j);
+  EXPECT_EQ(ReadJson(dir + "/hbao.json")["command"], "hbao");
+  EXPECT_EQ(ReadJson(dir + "/ref.json")["command"], "reference");
+}
+
+TEST(CliPipeline, RunWritesTheResultsFolder) {
+  const std::string dir = ScratchDir("cli_run");
+  const std::string out = dir + "/results";
+  const AovalResult r = RunAoval({"--json", dir + "/run_record.json", "run", "builtin:plane", "--resolution", "32x24",
+                                  "--spp", "16", "--repeats", "1", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  EXPECT_FALSE(HasSanitizerReport(r.err)) << r.err;
+  for (const char* f : {"run.json", "report.html", "summary.md", "gbuffer.exr", "hbao.exr", "reference_hbao.exr",
+                        "reference_cosine.exr"})
+    EXPECT_TRUE(fs::is_regular_file(fs::path(out) / f)) << f;
+  int metrics = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "compare")) {
+    const fs::path m = e.path() / "metrics.json";
+    ASSERT_TRUE(fs::is_regular_file(m)) << m;
+    ExpectCleanJsonFile(m.string());
+    ++metrics;
+  }
+  EXPECT_EQ(metrics, 3) << "hbao vs both references, and the definition error";
+  int jsonFiles = 0;
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    if (e.path().extension() == ".json") ExpectCleanJsonFile(e.path().string()), ++jsonFiles;
+  EXPECT_GE(jsonFiles, 4);
+  ExpectCleanJsonFile(dir + "/run_record.json");
+  for (const char* f : {"hbao.exr", "reference_hbao.exr", "reference_cosine.exr"}) ExpectAoInRange(out + "/" + f);
+  // Nothing else beside the folder: no temporary results folder survives a successful run.
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{"results", "run_record.json"}));
+}
+
+// A failing run leaves an earlier results folder as it was and no temporary folder beside it;
+// a folder that is not a results folder is never replaced.
+TEST(CliPipeline, FailedRunKeepsEarlierResults) {
+  const std::string dir = ScratchDir("cli_run_fail");
+  const std::string out = dir + "/results";
+  fs::create_directories(out);
+  WriteFile(out + "/run.json", "{\"earlier\": true}");
+  WriteFile(out + "/keep.txt", "earlier results");
+  const std::string bad = dir + "/bad.json";
+  WriteFile(bad, R"({"builtin": "plane", "reference": {"spp": 0}})");
+  // Fails while resolving settings, in the middle (the memory estimate), and on a missing model.
+  const std::vector<std::vector<std::string>> failing = {
+      {"run", bad, "--out", out},
+      {"run", "builtin:plane", "--resolution", "4096x4096", "--spp", "8", "--out", out},
+      {"run", dir + "/missing.glb", "--out", out},
+  };
+  for (const auto& args : failing) {
+    const AovalResult r = RunAoval(args, {"AOVAL_MEMORY_LIMIT_MB=64"});
+    EXPECT_EQ(r.code, 1) << args[1] << r.Describe();
+    EXPECT_EQ(r.err.rfind("aoval: ", 0), 0u) << r.err;
+    EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "results"})) << args[1];
+    EXPECT_EQ(Listing(out), (std::set<std::string>{"keep.txt", "run.json"})) << args[1];
+    EXPECT_EQ(ReadFile(out + "/keep.txt"), "earlier results");
+  }
+  // A non-empty folder without run.json is somebody else's: refused, untouched.
+  const std::string foreign = dir + "/photos";
+  fs::create_directories(foreign);
+  WriteFile(foreign + "/holiday.jpg", "jpeg");
+  const AovalResult r =
+      RunAoval({"run", "builtin:plane", "--resolution", "16x12", "--spp", "8", "--repeats", "1", "--out", foreign});
+  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_NE(r.err.find("photos"), std::string::npos) << r.err;
+  EXPECT_EQ(Listing(foreign), (std::set<std::string>{"holiday.jpg"}));
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "photos", "results"}));
+  // And a successful run does replace an earlier results folder, entirely.
+  const AovalResult ok =
+      RunAoval({"run", "builtin:plane", "--resolution", "16x12", "--spp", "8", "--repeats", "1", "--out", out});
+  ASSERT_EQ(ok.code, 0) << ok.Describe();
+  EXPECT_FALSE(fs::exists(out + "/keep.txt"));
+  EXPECT_TRUE(ReadJson(out + "/run.json").contains("command"));
+}
+
+// A failure while writing (the output folder does not exist and cannot be created) is an error
+// naming the output, not a crash, and leaves no temporary file.
+TEST(CliPipeline, UnwritableOutputIsAnError) {
+  const std::string dir = ScratchDir("cli_unwritable");
+  WriteFile(dir + "/file", "x");
+  const std::string out = dir + "/file/sub/out.exr";  // a path through a regular file
+  const AovalResult r = RunAoval({"gbuffer", "builtin:plane", "--resolution", "8x6", "--out", out});
+  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_NE(r.err.find("out.exr"), std::string::npos) << r.err;
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{"file"}));
+  const AovalResult j = RunAoval({"--json", out, "gbuffer", "builtin:plane", "--resolution", "8x6", "--out",
+                                  dir + "/ok.exr"});
+  EXPECT_EQ(j.code, 1) << j.Describe();
+  EXPECT_NE(j.err.find("out.exr"), std::string::npos) << j.err;
+}
+
+}  // namespace
+}  // namespace ao::test

@@ -1,0 +1,36 @@
+// End-to-end helpers for the CLI tests: run the built `aoval` with arguments (no shell), capture
+// its exit code, stdout and stderr, and inspect what it left in a folder.
+#pragma once
+
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ao::test {
+
+struct AovalResult {
+  int code = -1;       // exit code; -1 when killed by a signal or timed out
+  int signal = 0;      // the signal that ended it, else 0
+  bool timedOut = false;
+  std::string out, err;
+  // A one-line description for assertion messages.
+  std::string Describe() const;
+};
+
+// Runs aoval with `args` (argv[1..]); `env` adds NAME=VALUE pairs (AOVAL_NO_PROGRESS=1 is always
+// set). A run that takes longer than `timeoutS` is killed and reported as timedOut (a hang).
+AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
+                     double timeoutS = 120.0);
+
+// Files and folders directly in `dir` (names only), so a test can assert that a failed run left
+// nothing behind: no output, no temporary.
+std::set<std::string> Listing(const std::string& dir);
+
+void WriteFile(const std::string& path, const std::string& bytes);
+std::string ReadFile(const std::string& path);
+
+// True when stderr carries a sanitizer report (ASan, UBSan, LSan): never acceptable.
+bool HasSanitizerReport(const std::string& err);
+
+}  // namespace ao::test
