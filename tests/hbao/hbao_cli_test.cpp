@@ -24,9 +24,9 @@ int RunAoval(const std::string& args) {
 TEST(HbaoCli, RunsOnTheShippedManifests) {
   const std::string dir = test::ScratchDir("hbao_cli");
   const std::string scenes = test::SourceDir() + "/scenes/";
-  // Three manifests (each run starts two processes): a closed form, the orthographic heightfield
-  // and the HBAO extremes of the hard-case suite.
-  for (const char* name : {"crease", "heightfield", "hard/hbao_extremes"}) {
+  // Two manifests (each run starts two processes): a closed form and the HBAO extremes of the
+  // hard-case suite (the heightfield is compared with the reference in hbao_reference_test).
+  for (const char* name : {"crease", "hard/hbao_extremes"}) {
     const std::string manifest = scenes + name + ".json";
     if (!std::filesystem::exists(manifest)) continue;  // suites may be renamed; the rest still run
     std::string base = name;
