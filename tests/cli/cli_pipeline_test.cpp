@@ -111,17 +111,23 @@ TEST(CliPipeline, FailedRunKeepsEarlierResults) {
   WriteFile(out + "/keep.txt", "earlier results");
   const std::string bad = dir + "/bad.json";
   WriteFile(bad, R"({"builtin": "plane", "reference": {"spp": 0}})");
-  // Fails while resolving settings, in the middle (the memory estimate), and on a missing model.
+  // A baseline that parses but is not one: the run fails at its very end, in the report step,
+  // after the temporary results folder holds every image.
+  const std::string badBaseline = dir + "/bad_baseline.json";
+  WriteFile(badBaseline, R"({"format": "aoval-baseline-1"})");
+  // Fails while resolving settings, on the memory estimate, on a missing model, and last step.
   const std::vector<std::vector<std::string>> failing = {
       {"run", bad, "--out", out},
+      {"run", "builtin:plane", "--resolution", "16x12", "--spp", "8", "--repeats", "1", "--baseline", badBaseline,
+       "--out", out},
       {"run", "builtin:plane", "--resolution", "4096x4096", "--spp", "8", "--out", out},
       {"run", dir + "/missing.glb", "--out", out},
   };
   for (const auto& args : failing) {
     const AovalResult r = RunAoval(args, {"AOVAL_MEMORY_LIMIT_MB=64"});
-    EXPECT_EQ(r.code, 1) << args[1] << r.Describe();
+    EXPECT_EQ(r.code, 1) << args.back() << r.Describe();
     EXPECT_EQ(r.err.rfind("aoval: ", 0), 0u) << r.err;
-    EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "results"})) << args[1];
+    EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "bad_baseline.json", "results"})) << args[1];
     EXPECT_EQ(Listing(out), (std::set<std::string>{"keep.txt", "run.json"})) << args[1];
     EXPECT_EQ(ReadFile(out + "/keep.txt"), "earlier results");
   }
@@ -134,7 +140,7 @@ TEST(CliPipeline, FailedRunKeepsEarlierResults) {
   EXPECT_EQ(r.code, 1) << r.Describe();
   EXPECT_NE(r.err.find("photos"), std::string::npos) << r.err;
   EXPECT_EQ(Listing(foreign), (std::set<std::string>{"holiday.jpg"}));
-  EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "photos", "results"}));
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{"bad.json", "bad_baseline.json", "photos", "results"}));
   // And a successful run does replace an earlier results folder, entirely.
   const AovalResult ok =
       RunAoval({"run", "builtin:plane", "--resolution", "16x12", "--spp", "8", "--repeats", "1", "--out", out});
