@@ -30,7 +30,7 @@ constexpr double kPi = 3.14159265358979323846;
 class Section {
  public:
   Section(const json& j, std::string origin, std::string where) : j_(j), origin_(std::move(origin)), where_(std::move(where)) {
-    if (!j.is_object()) Fail(where_, "must be an object");
+    if (!j.is_object()) Fail(where_.empty() ? "the manifest" : where_, "must be an object");
   }
   ~Section() = default;
 
