@@ -52,8 +52,8 @@ TEST(CliBadInput, Manifests) {
   const std::vector<ManifestCase> cases = {
       {"empty", "", {"not valid JSON"}},
       {"truncated", R"({"builtin": "plane", "camera": {"eye": [0, 1)", {"not valid JSON"}},
-      {"array_root", "[1, 2]", {"must be an object"}},
-      {"string_root", "\"plane\"", {"must be an object"}},
+      {"array_root", "[1, 2]", {"the manifest: must be an object"}},
+      {"string_root", "\"plane\"", {"the manifest: must be an object"}},
       {"no_scene", R"({"resolution": [8, 8]})", {"model", "builtin"}},
       {"both_scenes", R"({"model": "a.obj", "builtin": "plane"})", {"exactly one"}},
       {"unknown_top", R"({"builtin": "plane", "resolutoin": [8, 8]})", {"resolutoin", "unknown key"}},
@@ -429,7 +429,8 @@ TEST_F(CliBadExr, AoImagesThroughCompare) {
     WriteExr(dir_ + "/" + name, c);
   };
   writeAo("nan_y.exr", [](ChannelImage& c) { c.channels[0].second(3, 2) = std::numeric_limits<float>::quiet_NaN(); });
-  writeAo("no_y.exr", [](ChannelImage& c) { c.channels[0].first = "R"; });
+  // Renamed by a move: assigning the literal trips a GCC 12 -Wrestrict false positive.
+  writeAo("no_y.exr", [](ChannelImage& c) { c.channels[0].first = std::string(1, 'R'); });
   {
     ChannelImage small;
     small.width = 12;
