@@ -7,3 +7,6 @@ add_library(ao_reference STATIC
 )
 target_include_directories(ao_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ao_reference PUBLIC ao_core PRIVATE embree TBB::tbb)
+# sqrt without errno (values unchanged) so that the per-sample direction loops vectorise; a source
+# property, so that it comes after ao_fp's -fno-fast-math, which would turn errno back on.
+set_source_files_properties(reference.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

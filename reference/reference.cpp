@@ -56,10 +56,42 @@ inline void SinCosTurns(float u, float& sinOut, float& cosOut) {
   const float ct = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800)))));
   constexpr float kInvSqrt2 = 0.70710678118654752f;
   const float s0 = (st + ct) * kInvSqrt2, c0 = (ct - st) * kInvSqrt2;  // angle within the quarter turn
-  const float sq[4] = {s0, c0, -s0, -c0}, cq[4] = {c0, -s0, -c0, s0};
-  sinOut = sq[q];
-  cosOut = cq[q];
+  // Selects instead of a table lookup, so that loops over samples vectorise.
+  sinOut = q == 0 ? s0 : q == 1 ? c0 : q == 2 ? -s0 : -c0;
+  cosOut = q == 0 ? c0 : q == 1 ? -s0 : q == 2 ? -c0 : s0;
 }
+
+// ReverseBits32 by shifts and masks only, which SSE2 vectorises (it has no byte shuffle); the same
+// function. The five swaps commute; the byte swap is not next to the half swap so that GCC does
+// not fold the two into a scalar-only bswap.
+inline std::uint32_t Reverse(std::uint32_t x) {
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  return (x >> 16) | (x << 16);
+}
+
+// y -> rev(SobolSample(rev(y), 1)), one lookup per byte of y. The map is linear over GF(2) (a
+// matrix product between two bit reversals), so it is the XOR of its values on the bytes of y.
+struct SobolDim1Table {
+  std::uint32_t t[4][256];
+  std::uint32_t Apply(std::uint32_t y) const {
+    return t[0][y & 0xffu] ^ t[1][(y >> 8) & 0xffu] ^ t[2][(y >> 16) & 0xffu] ^ t[3][y >> 24];
+  }
+};
+const SobolDim1Table& ReversedSobolDim1() {
+  static const SobolDim1Table table = [] {
+    SobolDim1Table out{};
+    for (unsigned byte = 0; byte < 4; ++byte)
+      for (std::uint32_t v = 0; v < 256; ++v)
+        out.t[byte][v] = ReverseBits32(SobolSample(ReverseBits32(v << (8 * byte)), 1));
+    return out;
+  }();
+  return table;
+}
+
+constexpr int kBlock = 64;  // samples per structure-of-arrays block (one pixel's replicate at 512 spp)
 
 class Sampler {
  public:
@@ -82,6 +114,33 @@ class Sampler {
     sinBiasF_ = float(sinBias_);
   }
 
+  // Cone sampling for block entries [0, m): cos(theta) from the fixed-point dimension 0 in c,
+  // then sin(theta) and the direction in the frame (tf, bf, nf) with phi from dimension 1 in a,
+  // whether or not the angle bias will drop the sample.
+  void Directions(const std::uint32_t* c, const std::uint32_t* a, int m, const glm::vec3& tf, const glm::vec3& bf,
+                  const glm::vec3& nf, float* cosTh, float* ox, float* oy, float* oz) const {
+    // Uniform in solid angle over the cone: cos(theta) uniform in [cos alpha, 1]; cosine-
+    // weighted (Malley): sin^2(theta) uniform in [0, sin^2 alpha].
+    if (uniform_) {
+      const float k = oneMinusCosCone_;
+      for (int e = 0; e < m; ++e) cosTh[e] = 1.0f - ToUnitFloat(c[e]) * k;
+    } else {
+      const float k = sin2ConeF_;
+      for (int e = 0; e < m; ++e) cosTh[e] = std::sqrt(std::max(0.0f, 1.0f - ToUnitFloat(c[e]) * k));
+    }
+    const float tx = tf.x, ty = tf.y, tz = tf.z, bx = bf.x, by = bf.y, bz = bf.z, nx = nf.x, ny = nf.y, nz = nf.z;
+    for (int e = 0; e < m; ++e) {
+      const float cosTheta = cosTh[e];
+      const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+      float sinPhi, cosPhi;
+      SinCosTurns(ToUnitFloat(a[e]), sinPhi, cosPhi);
+      const float p = sinTheta * cosPhi, q = sinTheta * sinPhi;
+      ox[e] = p * tx + q * bx + cosTheta * nx;
+      oy[e] = p * ty + q * by + cosTheta * ny;
+      oz[e] = p * tz + q * bz + cosTheta * nz;
+    }
+  }
+
   // Adds `count` samples (indices first.. of every replicate) to `sums`; returns rays traced.
   std::int64_t Run(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
                    double* sums) const {
@@ -92,6 +151,10 @@ class Sampler {
   }
 
   // The directions Run traces, in the same packets, handed to `sink(dx, dy, dz, lanes, replicate)`.
+  // Structure of arrays, kBlock samples of one replicate at a time: the integer scrambles and the
+  // direction maths run as loops the compiler vectorises; only the Sobol table lookups and the
+  // packing into packets stay scalar. Same operations in the same order as the per-sample form
+  // (OwenSobolSample, then the cone formulas), so values and packet order are unchanged.
   template <class Sink>
   std::int64_t Generate(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
                         Sink&& sink) const {
@@ -100,46 +163,53 @@ class Sampler {
     glm::dvec3 t, b;
     Basis(n, t, b);
     const glm::vec3 tf(t), bf(b), nf(n);
+    const SobolDim1Table& table = ReversedSobolDim1();
     std::int64_t rays = 0;
     int lanes = 0;
     int laneReplicate[16];
     float dx[16], dy[16], dz[16];
-    auto flush = [&] {
-      if (lanes == 0) return;
-      sink(dx, dy, dz, lanes, laneReplicate);
-      rays += lanes;
-      lanes = 0;
-    };
+    alignas(64) std::uint32_t a[kBlock], c[kBlock];
+    alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock], cosTh[kBlock];
     for (int r = 0; r < s_.replicates; ++r) {
       const std::uint32_t seed = SequenceSeed(s_.seed, pixelIndex, std::uint32_t(r));
       const std::uint32_t seed0 = DimensionSeed(seed, 0), seed1 = DimensionSeed(seed, 1);
-      for (std::int64_t j = first; j < first + count; ++j) {
-        // Directions in float (they go to Embree as float): u from the top 24 bits, sincosf.
-        float u0, u1;
+      for (std::int64_t j0 = first; j0 < first + count; j0 += kBlock) {
+        const int m = int(std::min<std::int64_t>(kBlock, first + count - j0));
         if (s_.sampler == SamplerKind::kOwenSobol) {
-          const std::uint32_t idx = NestedUniformScramble(std::uint32_t(j), seed);
-          u0 = ToUnitFloat(OwenSobolDim0(idx, seed0));
-          u1 = ToUnitFloat(NestedUniformScramble(SobolSample(idx, 1), seed1));
+          // y = LK(rev(j)) is the bit-reversed shuffled index: idx = rev(y) (Burley 2020, listing 5).
+          const auto jb = std::uint32_t(j0);  // j < 2^31 (ReferenceSettings::Validate)
+          for (int e = 0; e < m; ++e) {
+            const std::uint32_t y = LaineKarrasPermutation(Reverse(jb + std::uint32_t(e)), seed);
+            a[e] = y;
+            c[e] = Reverse(LaineKarrasPermutation(Reverse(y), seed0));  // OwenSobolDim0(idx, seed0)
+          }
+          for (int e = 0; e < m; ++e) a[e] = table.Apply(a[e]);  // rev(Sobol_1(idx)), scalar lookups
+          for (int e = 0; e < m; ++e) a[e] = Reverse(LaineKarrasPermutation(a[e], seed1));
         } else {
-          u0 = ToUnitFloat(std::uint32_t(HashTuple(seed, std::uint64_t(j), 0)));
-          u1 = ToUnitFloat(std::uint32_t(HashTuple(seed, std::uint64_t(j), 1)));
+          for (int e = 0; e < m; ++e) {
+            c[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 0));
+            a[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 1));
+          }
         }
-        // Uniform in solid angle over the cone: cos(theta) uniform in [cos alpha, 1]; cosine-
-        // weighted (Malley): sin^2(theta) uniform in [0, sin^2 alpha].
-        const float cosTheta = uniform_ ? 1.0f - u0 * oneMinusCosCone_ : std::sqrt(std::max(0.0f, 1.0f - u0 * sin2ConeF_));
-        if (cosTheta < sinBiasF_) continue;  // theta > pi/2 - beta: counts as open (value 0)
-        const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-        float sinPhi, cosPhi;
-        SinCosTurns(u1, sinPhi, cosPhi);
-        const glm::vec3 d = (sinTheta * cosPhi) * tf + (sinTheta * sinPhi) * bf + cosTheta * nf;
-        dx[lanes] = float(d.x);
-        dy[lanes] = float(d.y);
-        dz[lanes] = float(d.z);
-        laneReplicate[lanes] = r;
-        if (++lanes == 16) flush();
+        Directions(c, a, m, tf, bf, nf, cosTh, ox, oy, oz);  // c: dimension 0 (theta), a: dimension 1 (phi)
+        for (int e = 0; e < m; ++e) {
+          if (cosTh[e] < sinBiasF_) continue;  // theta > pi/2 - beta: counts as open (value 0)
+          dx[lanes] = ox[e];
+          dy[lanes] = oy[e];
+          dz[lanes] = oz[e];
+          laneReplicate[lanes] = r;
+          if (++lanes == 16) {
+            sink(dx, dy, dz, lanes, laneReplicate);
+            rays += lanes;
+            lanes = 0;
+          }
+        }
       }
     }
-    flush();
+    if (lanes > 0) {
+      sink(dx, dy, dz, lanes, laneReplicate);
+      rays += lanes;
+    }
     return rays;
   }
 
