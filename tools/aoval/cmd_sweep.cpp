@@ -20,6 +20,7 @@
 #include "ao/report/layout.h"
 #include "ao/report/sweep.h"
 #include "commands.h"
+#include "settings.h"
 
 namespace ao::cli {
 namespace {
@@ -61,7 +62,9 @@ int RunSweep(const SweepOptions& o) {
   const RayScene rays(scene.scene, scene.manifest.effects);
   PrimaryHits hits;
   const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);
-  const double defaultRadius = scene.manifest.ao.radius.value_or(scene.defaultRadiusWorld);
+  // Grid values override the scene's own settings, which come from its manifest as in `aoval run`.
+  const HbaoSettings sceneHbao = HbaoSettingsFromManifest(scene.manifest, scene.defaultRadiusWorld);
+  const double defaultRadius = sceneHbao.radiusWorld;
 
   const std::vector<report::SweepPoint> grid = report::EnumerateGrid(c);
   std::map<std::string, AoImage> converged;
@@ -71,7 +74,9 @@ int RunSweep(const SweepOptions& o) {
     if (p.index % shardCount != shardIndex) continue;
     const double radius = p.radius > 0 ? p.radius : defaultRadius;
     const double biasRad = p.angleBiasDeg * kDegToRad;
-    const AoDefinition def = c.definition == "hbao" ? PresetHbao(radius, biasRad) : PresetCosine(radius);
+    AoDefinition def = DefinitionFromManifest(scene.manifest, c.definition, scene.defaultRadiusWorld);
+    def.radiusWorld = radius;
+    if (c.definition == "hbao") def.angleBiasRad = biasRad;
     const std::string key = report::NoiseFloorKey(radius, p.angleBiasDeg);
     if (!converged.count(key)) {
       fmt::print("sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
@@ -87,7 +92,7 @@ int RunSweep(const SweepOptions& o) {
     std::vector<double> times;
     AoImage test;
     if (p.kind == "hbao") {
-      HbaoSettings s;
+      HbaoSettings s = sceneHbao;
       s.directions = p.directions;
       s.steps = p.steps;
       s.radiusWorld = radius;
