@@ -9,7 +9,8 @@ namespace ao::test {
 std::string SharedScenes();
 // The source tree (scenes/, reports/ live there).
 std::string SourceDir();
-// A fresh empty folder for this test under the build tree, removed and recreated on each call.
+// A fresh empty folder under the build tree, private to the running test (and `name`), removed
+// and recreated on each call.
 std::string ScratchDir(const std::string& name);
 // Path of the aoval executable in the build tree.
 std::string AovalExe();

@@ -15,6 +15,7 @@
 #include "ao/core/run_record.h"
 #include "ao/hbao/hbao.h"
 #include "commands.h"
+#include "settings.h"
 
 namespace ao::cli {
 
@@ -72,24 +73,9 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       HbaoSettings s;
       // Manifest defaults first ("ao" supplies radius, falloff and bias unless "hbao" overrides).
       if (!a->manifest.empty()) {
-        const Manifest m = LoadManifest(a->manifest);
-        if (m.ao.radius) s.radiusWorld = *m.ao.radius;
-        if (m.ao.falloff) s.falloff = Falloff::Parse(*m.ao.falloff);
-        if (m.ao.angleBiasDeg) s.angleBiasRad = *m.ao.angleBiasDeg * kPi / 180.0;
-        const HbaoSpec& h = m.hbao;
-        if (h.directions) s.directions = *h.directions;
-        if (h.steps) s.steps = *h.steps;
-        if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
-        if (h.blurRadius) s.blurRadius = *h.blurRadius;
-        if (h.blurSharpness) s.blurSharpness = *h.blurSharpness;
-        if (h.maxRadiusPx) s.maxRadiusPx = *h.maxRadiusPx;
-        if (h.angleBiasDeg) s.angleBiasRad = *h.angleBiasDeg * kPi / 180.0;
-        if (h.falloff) s.falloff = Falloff::Parse(*h.falloff);
-        if (h.radius) s.radiusWorld = *h.radius;
-        if (h.normals) s.normals = ParseHbaoNormals(*h.normals);
-        if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
-        if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
-        if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+        // The G-buffer alone does not know the scene's default radius: a manifest without one
+        // keeps HbaoSettings' 1 world unit (settings.h has the precedence).
+        s = HbaoSettingsFromManifest(LoadManifest(a->manifest), s.radiusWorld);
       }
       if (oDirections->count()) s.directions = a->directions;
       if (oSteps->count()) s.steps = a->steps;

@@ -17,6 +17,7 @@
 #include "ao/reference/ray_scene.h"
 #include "ao/reference/reference.h"
 #include "commands.h"
+#include "settings.h"
 
 namespace ao::cli {
 
@@ -32,32 +33,12 @@ struct ReferenceArgs {
   int replicates = 8, batch = 64;
 };
 
-double ParseRadius(const std::string& text) {
-  if (text == "inf") return std::numeric_limits<double>::infinity();
-  char* end = nullptr;
-  const double r = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !(r > 0.0) || !std::isfinite(r))
-    throw Error(fmt::format("--radius '{}' must be a positive number or inf", text));
-  return r;
-}
-
 std::array<int, 2> ParsePixel(const std::string& text) {
   int x = 0, y = 0;
   char c = 0;
   if (std::sscanf(text.c_str(), "%d,%d%c", &x, &y, &c) != 2)
     throw Error(fmt::format("--debug-pixel '{}' must be x,y", text));
   return {x, y};
-}
-
-nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
-  return {{"name", name},
-          {"weighting", Name(d.weighting)},
-          {"radius", std::isfinite(d.radiusWorld) ? nlohmann::json(d.radiusWorld) : nlohmann::json("inf")},
-          {"falloff", d.falloff.Name()},
-          {"angle_bias_deg", d.angleBiasRad * 180.0 / kPi},
-          {"normals", Name(d.normals)},
-          {"cone_half_angle_deg", d.coneHalfAngleRad * 180.0 / kPi},
-          {"describe", d.Describe()}};
 }
 
 }  // namespace
@@ -100,33 +81,14 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       CheckMemory(64.0 * 4.0 * double(resolved.camera.width) * double(resolved.camera.height),
                   fmt::format("{}: {}x{} reference", a->scene, resolved.camera.width, resolved.camera.height));
 
-      // Definition: preset, then the manifest's "ao" (custom only), then explicit options.
+      // Definition: the named preset for this manifest (settings.h, shared with aoval run and
+      // aoval sweep), then explicit options.
       const std::string defName = oDef->count() ? a->definition : m.ao.definition.value_or("hbao");
-      double radius = resolved.defaultRadiusWorld;
-      if (defName == "hbao" && m.hbao.radius) radius = *m.hbao.radius;
-      else if (m.ao.radius) radius = *m.ao.radius;
-      if (oRadius->count()) radius = ParseRadius(a->radius);
-      AoDefinition def;
-      if (defName == "hbao") {
-        // The same angle bias the HBAO run uses: hbao.angle_bias_deg, else ao.angle_bias_deg, else
-        // 0 (HbaoSettings' default).
-        double biasDeg = m.hbao.angleBiasDeg.value_or(m.ao.angleBiasDeg.value_or(0.0));
-        def = PresetHbao(radius, biasDeg * kPi / 180.0);
-      } else if (defName == "cosine") {
-        def = PresetCosine(radius);
-      } else if (defName == "mentalray") {
-        const double spread = oSpread->count() ? a->spread : m.ao.spread.value_or(0.8);  // mib_amb_occlusion default
-        const double p = oExp->count() ? a->falloffExponent : m.ao.falloffExponent.value_or(1.0);
-        def = PresetMentalRay(radius, spread, p);
-      } else if (defName == "custom") {
-        def.radiusWorld = radius;
-        if (m.ao.weighting) def.weighting = ParseWeighting(*m.ao.weighting);
-        if (m.ao.falloff) def.falloff = Falloff::Parse(*m.ao.falloff);
-        if (m.ao.angleBiasDeg) def.angleBiasRad = *m.ao.angleBiasDeg * kPi / 180.0;
-      } else {
-        throw Error(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", defName));
-      }
-      if (m.ao.normals) def.normals = ParseNormalSource(*m.ao.normals);
+      Manifest withOptions = m;
+      if (oSpread->count()) withOptions.ao.spread = a->spread;
+      if (oExp->count()) withOptions.ao.falloffExponent = a->falloffExponent;
+      AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld);
+      if (oRadius->count()) def.radiusWorld = ParseRadiusText(a->radius, "--radius");
       bool overridden = false;
       if (oFalloff->count()) def.falloff = Falloff::Parse(a->falloff), overridden = true;
       if (oWeighting->count()) def.weighting = ParseWeighting(a->weighting), overridden = true;

@@ -86,7 +86,8 @@ nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
           {"falloff", d.falloff.Name()},
           {"angle_bias_deg", d.angleBiasRad / kDeg},
           {"normals", Name(d.normals)},
-          {"cone_half_angle_deg", d.coneHalfAngleRad / kDeg}};
+          {"cone_half_angle_deg", d.coneHalfAngleRad / kDeg},
+          {"describe", d.Describe()}};
 }
 
 nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
