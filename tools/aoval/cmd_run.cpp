@@ -152,10 +152,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       rec["threads"] = threads;
       rec["resolution"] = {cam.width, cam.height};
       rec["triangles"] = scene.scene.TriangleCount();
-      if (!m.model.empty()) {
-        const std::string credit = report::ModelCredit(m.model);
-        if (!credit.empty()) rec["credit"] = credit;
-      }
+      // The report derives the model's credit line from its path (LICENSE.md beside it).
+      if (!m.model.empty()) rec["model"] = m.model;
 
       // 1. Primary visibility.
       const double tLoad = NowMs();
@@ -276,6 +274,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                                       all.mae, all.bias, all.ssim));
       }
       rec["comparisons"] = comparisons;
+      rec["comparison_order"] = nlohmann::json::array();
+      for (const Pair& p : pairs) rec["comparison_order"].push_back(std::string(report::kCompareDir) + "/" + p.label);
       rec["timings_ms"] = {{"load", tLoad - t0},
                            {"build_bvh", tBvh - tLoad},
                            {"primary_rays", tPrimary - tBvh},

@@ -181,6 +181,19 @@ LoadedResults LoadResults(const std::string& dir) {
   const fs::path sweepPath = fs::path(dir) / kSweepFile;
   if (fs::is_regular_file(runPath, ec)) r.run = ReadJson(runPath.string());
   if (fs::is_regular_file(sweepPath, ec)) r.sweep = ReadJson(sweepPath.string());
+  // run.json may say in which order its comparisons matter ("comparison_order", folders relative
+  // to DIR); the rest keep their path order after them.
+  if (r.run.is_object() && r.run.contains("comparison_order") && r.run["comparison_order"].is_array()) {
+    std::vector<std::string> order;
+    for (const auto& o : r.run["comparison_order"])
+      if (o.is_string()) order.push_back(fs::path(o.get<std::string>()).lexically_normal().string());
+    auto rank = [&](const LoadedComparison& c) {
+      const auto it = std::find(order.begin(), order.end(), fs::path(c.relFolder).lexically_normal().string());
+      return it == order.end() ? order.size() : std::size_t(it - order.begin());
+    };
+    std::stable_sort(r.comparisons.begin(), r.comparisons.end(),
+                     [&](const LoadedComparison& a, const LoadedComparison& b) { return rank(a) < rank(b); });
+  }
   if (r.comparisons.empty() && r.sweep.is_null())
     throw Error(fmt::format("{}: no {} and no {} found", dir, kMetricsFile, kSweepFile));
   // Credits: explicit "credits" arrays, else derived from a "model" path (run.json / sweep.json).
