@@ -26,6 +26,7 @@
 #include "ao/report/compare.h"
 #include "ao/report/layout.h"
 #include "ao/report/report.h"
+#include "ao/report/sweep.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -43,14 +44,6 @@ struct RunArgs {
   int repeats = 5;
   bool seedSet = false;
 };
-
-std::pair<double, double> MedianSpread(std::vector<double> v) {
-  if (v.empty()) return {0.0, 0.0};
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  return {median, 0.5 * (v.back() - v.front())};
-}
 
 // Refuses to replace a folder that is not an earlier aoval results folder.
 void CheckReplaceable(const fs::path& dir) {
@@ -190,13 +183,13 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       hbImage.attributes["producer"] = "hbao";
       WriteAoExr(file("hbao.exr"), hbImage);
       auto timing = [](const std::vector<double>& v) {
-        const auto [med, spread] = MedianSpread(v);
+        const auto [med, spread] = report::MedianAndSpread(v);
         return nlohmann::json{{"median_ms", med}, {"spread_ms", spread}};
       };
       rec["hbao"] = {{"settings", HbaoSettingsJson(hs)},
                      {"simd_target", hb.target},
                      {"samples", hb.samples},
-                     {"ns_per_sample", hb.samples > 0 ? 1e6 * MedianSpread(aoMs).first / double(hb.samples) : 0.0},
+                     {"ns_per_sample", hb.samples > 0 ? 1e6 * report::MedianAndSpread(aoMs).first / double(hb.samples) : 0.0},
                      {"repeats", a->repeats},
                      {"timings", {{"prepare", timing(prepMs)},
                                   {"ao", timing(aoMs)},
@@ -281,7 +274,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                            {"primary_rays", tPrimary - tBvh},
                            {"reference_hbao", refs[0].timeMs},
                            {"reference_cosine", refs[1].timeMs},
-                           {"hbao_total_median", MedianSpread(totalMs).first},
+                           {"hbao_total_median", report::MedianAndSpread(totalMs).first},
                            {"total", NowMs() - t0}};
       WriteJson(file(report::kRunRecordFile), rec);
 
@@ -307,7 +300,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       fmt::print("aoval run: {} ({}x{}, {} triangles) -> {}\n", a->scene, cam.width, cam.height,
                  scene.scene.TriangleCount(), outDir.string());
       fmt::print("  HBAO {}x{} {} res: {:.2f} ms median ({}), reference hbao {:.1f} s, cosine {:.1f} s\n", hs.directions,
-                 hs.steps, Name(hs.resolution), MedianSpread(totalMs).first, hb.target, refs[0].timeMs / 1000.0,
+                 hs.steps, Name(hs.resolution), report::MedianAndSpread(totalMs).first, hb.target, refs[0].timeMs / 1000.0,
                  refs[1].timeMs / 1000.0);
       for (const std::string& line : summary) fmt::print("{}\n", line);
       fmt::print("  report: {}\n", (outDir / report::kReportHtml).string());
