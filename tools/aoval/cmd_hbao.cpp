@@ -110,20 +110,11 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                                     6.0 * double(g.Width()) * double(g.Height()));
         CheckMemory(bytes, fmt::format("{} ({}x{}): HBAO", a->gbuffer, g.Width(), g.Height()));
       }
-      HbaoResult r = RunHbao(g, s);
-      std::vector<double> prep{r.timings.prepareMs}, ao{r.timings.aoMs}, up{r.timings.upsampleMs},
-          blur{r.timings.blurMs}, total{r.timings.totalMs};
-      if (a->repeat > 1) {  // the first run was the warm-up
-        prep.clear(), ao.clear(), up.clear(), blur.clear(), total.clear();
-        for (int i = 0; i < a->repeat; ++i) {
-          r = RunHbao(g, s);
-          prep.push_back(r.timings.prepareMs);
-          ao.push_back(r.timings.aoMs);
-          up.push_back(r.timings.upsampleMs);
-          blur.push_back(r.timings.blurMs);
-          total.push_back(r.timings.totalMs);
-        }
-      }
+      // One run is the measurement; with --repeat N > 1 a warm-up run comes first.
+      HbaoTimingSeries times;
+      const HbaoResult r = RunHbaoTimed(g, s, a->repeat > 1 ? 1 : 0, a->repeat, times);
+      const std::vector<double>&prep = times.prepare, &ao = times.ao, &up = times.upsample, &blur = times.blur,
+                                &total = times.total;
       AoImage image;
       image.accessibility = r.accessibility;
       image.attributes["producer"] = "hbao";

@@ -168,16 +168,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       for (const PrimaryHit& h : hits.hits) lit += !h.IsSky();
 
       // 2. HBAO: one warm-up, then `repeats` timed runs; the result is the same every time.
-      HbaoResult hb = RunHbao(gbuffer, hs);
-      std::vector<double> aoMs, upMs, blurMs, prepMs, totalMs;
-      for (int i = 0; i < a->repeats; ++i) {
-        hb = RunHbao(gbuffer, hs);
-        prepMs.push_back(hb.timings.prepareMs);
-        aoMs.push_back(hb.timings.aoMs);
-        upMs.push_back(hb.timings.upsampleMs);
-        blurMs.push_back(hb.timings.blurMs);
-        totalMs.push_back(hb.timings.totalMs);
-      }
+      HbaoTimingSeries times;
+      const HbaoResult hb = RunHbaoTimed(gbuffer, hs, 1, a->repeats, times);
       AoImage hbImage;
       hbImage.accessibility = hb.accessibility;
       hbImage.attributes["producer"] = "hbao";
@@ -189,13 +181,13 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       rec["hbao"] = {{"settings", HbaoSettingsJson(hs)},
                      {"simd_target", hb.target},
                      {"samples", hb.samples},
-                     {"ns_per_sample", hb.samples > 0 ? 1e6 * report::MedianAndSpread(aoMs).first / double(hb.samples) : 0.0},
+                     {"ns_per_sample", hb.samples > 0 ? 1e6 * report::MedianAndSpread(times.ao).first / double(hb.samples) : 0.0},
                      {"repeats", a->repeats},
-                     {"timings", {{"prepare", timing(prepMs)},
-                                  {"ao", timing(aoMs)},
-                                  {"upsample", timing(upMs)},
-                                  {"blur", timing(blurMs)},
-                                  {"total", timing(totalMs)}}}};
+                     {"timings", {{"prepare", timing(times.prepare)},
+                                  {"ao", timing(times.ao)},
+                                  {"upsample", timing(times.upsample)},
+                                  {"blur", timing(times.blur)},
+                                  {"total", timing(times.total)}}}};
 
       // 3. References.
       nlohmann::json refRecords = nlohmann::json::array();
@@ -274,7 +266,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                            {"primary_rays", tPrimary - tBvh},
                            {"reference_hbao", refs[0].timeMs},
                            {"reference_cosine", refs[1].timeMs},
-                           {"hbao_total_median", report::MedianAndSpread(totalMs).first},
+                           {"hbao_total_median", report::MedianAndSpread(times.total).first},
                            {"total", NowMs() - t0}};
       WriteJson(file(report::kRunRecordFile), rec);
 
@@ -300,7 +292,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       fmt::print("aoval run: {} ({}x{}, {} triangles) -> {}\n", a->scene, cam.width, cam.height,
                  scene.scene.TriangleCount(), outDir.string());
       fmt::print("  HBAO {}x{} {} res: {:.2f} ms median ({}), reference hbao {:.1f} s, cosine {:.1f} s\n", hs.directions,
-                 hs.steps, Name(hs.resolution), report::MedianAndSpread(totalMs).first, hb.target, refs[0].timeMs / 1000.0,
+                 hs.steps, Name(hs.resolution), report::MedianAndSpread(times.total).first, hb.target, refs[0].timeMs / 1000.0,
                  refs[1].timeMs / 1000.0);
       for (const std::string& line : summary) fmt::print("{}\n", line);
       fmt::print("  report: {}\n", (outDir / report::kReportHtml).string());

@@ -79,6 +79,26 @@ ReferenceSettings ReferenceSettingsFromManifest(const Manifest& m, const AoDefin
   return s;
 }
 
+void HbaoTimingSeries::Add(const HbaoTimings& t) {
+  prepare.push_back(t.prepareMs);
+  ao.push_back(t.aoMs);
+  upsample.push_back(t.upsampleMs);
+  blur.push_back(t.blurMs);
+  total.push_back(t.totalMs);
+}
+
+HbaoResult RunHbaoTimed(const GBuffer& gbuffer, const HbaoSettings& settings, int warmups, int runs,
+                        HbaoTimingSeries& series) {
+  AO_CHECK(warmups >= 0 && runs >= 1);
+  for (int i = 0; i < warmups; ++i) (void)RunHbao(gbuffer, settings);
+  HbaoResult r;
+  for (int i = 0; i < runs; ++i) {
+    r = RunHbao(gbuffer, settings);
+    series.Add(r.timings);
+  }
+  return r;
+}
+
 nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
   return {{"name", name},
           {"weighting", Name(d.weighting)},

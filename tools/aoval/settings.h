@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,16 @@ AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, 
 
 // The reference section on top of ReferenceSettings' defaults, for definition `def`.
 ReferenceSettings ReferenceSettingsFromManifest(const Manifest& m, const AoDefinition& def);
+
+// Per-stage timings of repeated HBAO runs, milliseconds, in run order.
+struct HbaoTimingSeries {
+  std::vector<double> prepare, ao, upsample, blur, total;
+  void Add(const HbaoTimings& t);
+};
+// Runs HBAO `warmups` times untimed, then `runs` (>= 1) times, appending each run's stage timings
+// to `series`. Returns the last result (every run gives the same image: HBAO is deterministic).
+HbaoResult RunHbaoTimed(const GBuffer& gbuffer, const HbaoSettings& settings, int warmups, int runs,
+                        HbaoTimingSeries& series);
 
 // JSON of a definition and of HBAO settings, for run records.
 nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d);
