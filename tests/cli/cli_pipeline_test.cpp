@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -91,6 +93,14 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
     ++metrics;
   }
   EXPECT_EQ(metrics, 3) << "hbao vs both references, and the definition error";
+  // The report leads with HBAO's own-definition comparison (run.json's comparison_order), not the
+  // alphabetical first one.
+  std::ifstream html(out + "/report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  const std::size_t own = page.find("hbao-vs-reference_hbao"), other = page.find("hbao-vs-reference_cosine");
+  ASSERT_NE(own, std::string::npos);
+  ASSERT_NE(other, std::string::npos);
+  EXPECT_LT(own, other);
   int jsonFiles = 0;
   for (const auto& e : fs::recursive_directory_iterator(out))
     if (e.path().extension() == ".json") ExpectCleanJsonFile(e.path().string()), ++jsonFiles;
