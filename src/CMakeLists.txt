@@ -15,6 +15,7 @@ add_library(ao_core STATIC
   progress.cpp
   run_record.cpp
   sampling.cpp
+  statistics.cpp
   scene.cpp
   texture_loader.cpp
 )
