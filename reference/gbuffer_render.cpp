@@ -15,14 +15,14 @@ namespace {
 
 constexpr int kTile = 8;  // 8x8 pixel tiles = four 16-ray packets of 8x2 pixels
 
-PrimaryHit ResolveHit(const RayScene::Impl& impl, const glm::dvec3& dirWorld, unsigned geomID, unsigned instID,
-                      unsigned primID, float u, float v) {
+PrimaryHit ResolveHit(const RayScene::Impl& impl, const glm::dvec3& originLocal, const glm::dvec3& dirWorld,
+                      unsigned geomID, unsigned instID, unsigned primID, float u, float v) {
   PrimaryHit hit;
   hit.instance = RayScene::Impl::InstanceOfHit(geomID, instID);
   hit.primitive = std::int32_t(primID);
   hit.u = u;
   hit.v = v;
-  RebuiltHit rh = RebuildHit(impl, hit.instance, primID, u, v);
+  RebuiltHit rh = RebuildHit(impl, hit.instance, primID, u, v, originLocal, dirWorld);
   if (rh.normal == glm::dvec3(0.0)) {  // degenerate triangle: face the camera, no object-space offset
     rh.normal = -dirWorld;
     rh.normalObject = glm::dvec3(0.0);
@@ -42,13 +42,14 @@ void TracePacket(const RayScene::Impl& impl, const Camera& camera, const int* px
                  PrimaryHit* out) {
   alignas(64) RTCRayHit16 rh;
   alignas(64) int v16[16];
-  glm::dvec3 dirs[16];
+  glm::dvec3 dirs[16], origins[16];
   for (int i = 0; i < 16; ++i) {
     v16[i] = valid[i] ? -1 : 0;
     Ray r{};
     if (valid[i]) r = camera.PrimaryRay(px[i] + 0.5, py[i] + 0.5);
     dirs[i] = r.direction;
-    const glm::vec3 o(impl.ToLocal(r.origin));
+    origins[i] = glm::dvec3(glm::vec3(impl.ToLocal(r.origin)));  // the float origin Embree traced
+    const glm::vec3 o(origins[i]);
     rh.ray.org_x[i] = o.x;
     rh.ray.org_y[i] = o.y;
     rh.ray.org_z[i] = o.z;
@@ -74,7 +75,7 @@ void TracePacket(const RayScene::Impl& impl, const Camera& camera, const int* px
       out[i] = PrimaryHit{};
       continue;
     }
-    out[i] = ResolveHit(impl, dirs[i], rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i], rh.hit.u[i],
+    out[i] = ResolveHit(impl, origins[i], glm::dvec3(glm::vec3(dirs[i])), rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i], rh.hit.u[i],
                         rh.hit.v[i]);
   }
 }

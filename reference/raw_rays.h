@@ -14,8 +14,8 @@ namespace ao {
 
 struct RawAoRays {
   std::vector<float> ox, oy, oz, dx, dy, dz;  // RayScene local frame, padded to whole 16-ray packets
+  std::vector<float> tfar;                     // local frame: the radius, or the falloff's random distance
   std::vector<int> valid;                      // -1 active lane, 0 padding (Embree's valid mask)
-  float tfar = 0.0f;                           // local-frame radius (inf when unlimited)
   std::int64_t Count() const {
     std::int64_t n = 0;
     for (int v : valid) n += v != 0;
@@ -25,7 +25,9 @@ struct RawAoRays {
 
 // The rays of a fixed-spp reference (settings.stderrTarget ignored), in its packet order.
 RawAoRays GenerateAoRays(const RayScene& scene, const PrimaryHits& hits, const ReferenceSettings& settings);
-// rtcOccluded16 over the stream in fixed chunks (ao::ParallelFor); returns the occluded count.
-std::int64_t TraceRawOcclusion(const RayScene& scene, const RawAoRays& rays);
+enum class RawQuery { kOcclusion, kIntersection };
+// rtcOccluded16 or rtcIntersect16 over the stream in fixed chunks (ao::ParallelFor), without the
+// reference's context filter; returns the number of rays that hit.
+std::int64_t TraceRaw(const RayScene& scene, const RawAoRays& rays, RawQuery query);
 
 }  // namespace ao

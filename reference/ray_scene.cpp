@@ -70,6 +70,21 @@ void FilterFunction(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+}  // namespace
+
+void RejectOwnPrimitive(const RTCFilterFunctionNArguments* args) {
+  const auto* ctx = reinterpret_cast<const RayContext*>(args->context);
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    if (std::int32_t(RTCHitN_primID(args->hit, n, i)) != ctx->originPrimitive) continue;
+    const int instance = RayScene::Impl::InstanceOfHit(RTCHitN_geomID(args->hit, n, i), RTCHitN_instID(args->hit, n, i, 0));
+    if (instance == ctx->originInstance) args->valid[i] = 0;
+  }
+}
+
+namespace {
+
 RTCGeometry NewTriangles(RTCDevice device, const std::vector<glm::vec3>& vertices, const Mesh& mesh) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -107,7 +122,17 @@ void RayScene::Impl::ThrowIfDeviceError(const char* what) const {
   throw Error(msg);
 }
 
-RayScene::RayScene(const Scene& scene, const EffectsSpec& effects) : impl_(std::make_unique<Impl>()) {
+glm::dvec3 ViewFrameCentre(const Scene& scene, const Camera& camera) {
+  const glm::dvec3 eye = camera.Eye();
+  if (camera.projection == Projection::kPerspective) return eye;
+  const Bounds b = scene.WorldBounds();
+  if (b.Empty()) return eye;
+  const glm::dvec3 forward = -glm::dvec3(camera.cameraToWorld[2]);  // camera looks down -z
+  return eye + glm::dot(b.Centre() - eye, forward) * forward;
+}
+
+RayScene::RayScene(const Scene& scene, const EffectsSpec& effects, const std::optional<glm::dvec3>& frameCentreWorld)
+    : impl_(std::make_unique<Impl>()) {
   Impl& im = *impl_;
   im.scene = &scene;
   if (effects.aoRaySides != "both" && effects.aoRaySides != "front")
@@ -125,10 +150,16 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects) : impl_(std::
     ++uses[std::size_t(m)];
   }
 
-  // Local frame: centre of the bounds, power-of-two scale (see ray_scene.h).
+  // Local frame: the given centre or that of the bounds, power-of-two scale (see ray_scene.h).
   const Bounds b = scene.WorldBounds();
+  if (frameCentreWorld) {
+    if (!std::isfinite(frameCentreWorld->x) || !std::isfinite(frameCentreWorld->y) ||
+        !std::isfinite(frameCentreWorld->z))
+      throw Error(fmt::format("{}: the ray-tracing frame's centre is not finite", scene.source));
+    im.frameOrigin = *frameCentreWorld;
+  }
   if (!b.Empty()) {
-    im.frameOrigin = b.Centre();
+    if (!frameCentreWorld) im.frameOrigin = b.Centre();
     const glm::dvec3 half = 0.5 * (b.hi - b.lo);
     const double h = std::max({half.x, half.y, half.z});
     if (h > 0.0 && std::isfinite(h)) {
@@ -144,7 +175,10 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects) : impl_(std::
                             int(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(im.device, ErrorCallback, &im);
   im.top = rtcNewScene(im.device);
-  rtcSetSceneFlags(im.top, RTC_SCENE_FLAG_ROBUST);
+  // Context filters: AO queries reject hits on their own triangle (RejectOwnPrimitive); Embree
+  // invokes a context's filter only in scenes built with this flag, instanced ones included.
+  const RTCSceneFlags kSceneFlags = RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
+  rtcSetSceneFlags(im.top, kSceneFlags);
   rtcSetSceneBuildQuality(im.top, RTC_BUILD_QUALITY_HIGH);
   im.meshScenes.assign(scene.meshes.size(), nullptr);
   im.instances.resize(scene.instances.size());
@@ -202,6 +236,7 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects) : impl_(std::
     toLocal[3] = glm::dvec4(glm::dvec3(inst.objectToWorld[3]) - im.frameOrigin, 1.0);
     for (int c = 0; c < 4; ++c) toLocal[c] = glm::dvec4(glm::dvec3(toLocal[c]) * im.frameScale, c == 3 ? 1.0 : 0.0);
     rec.objectToLocal = toLocal;
+    rec.localToObject = glm::inverse(toLocal);
     rec.normalToLocal = glm::inverseTranspose(glm::dmat3(toLocal));
     const double det = glm::determinant(glm::dmat3(toLocal));
     RTCGeometry g = nullptr;
@@ -211,7 +246,7 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects) : impl_(std::
       RTCScene& ms = im.meshScenes[std::size_t(inst.mesh)];
       if (ms == nullptr) {
         ms = rtcNewScene(im.device);
-        rtcSetSceneFlags(ms, RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneFlags(ms, kSceneFlags);
         rtcSetSceneBuildQuality(ms, RTC_BUILD_QUALITY_HIGH);
         RTCGeometry mg = NewTriangles(im.device, mesh.positions, mesh);
         // In an instance, Embree runs filters on the object-space ray and normal, where the
@@ -258,13 +293,21 @@ glm::dvec3 RayScene::FrameOrigin() const { return impl_->frameOrigin; }
 double RayScene::FrameScale() const { return impl_->frameScale; }
 
 namespace {
-double MaxAbs(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
-  const glm::dvec3 m = glm::max(glm::abs(a), glm::max(glm::abs(b), glm::abs(c)));
-  return std::max({m.x, m.y, m.z});
+// The point where the ray o + t d meets the plane of (a, b, c), in double; `fallback` when the
+// ray runs (nearly) parallel to it (|cos| < 1e-9) or the triangle is degenerate.
+glm::dvec3 RayPlanePoint(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& o,
+                         const glm::dvec3& d, const glm::dvec3& fallback) {
+  const glm::dvec3 n = glm::cross(b - a, c - a);
+  const double denom = glm::dot(d, n);
+  const double scale = glm::length(n) * glm::length(d);
+  if (!(std::abs(denom) > 1e-9 * scale)) return fallback;
+  const glm::dvec3 p = o + (glm::dot(a - o, n) / denom) * d;
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) ? p : fallback;
 }
 }  // namespace
 
-RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, float u, float v) {
+RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, float u, float v,
+                      const glm::dvec3& rayOrigin, const glm::dvec3& rayDirection) {
   const InstanceRecord& rec = impl.instances[std::size_t(instance)];
   const Mesh& mesh = impl.scene->meshes[std::size_t(rec.mesh)];
   const glm::uvec3 tri = mesh.triangles[prim];
@@ -276,20 +319,18 @@ RebuiltHit RebuildHit(const RayScene::Impl& impl, int instance, unsigned prim, f
   };
   if (!rec.instanced) {
     const glm::dvec3 a(rec.localVertices[tri.x]), b(rec.localVertices[tri.y]), c(rec.localVertices[tri.z]);
-    h.positionLocal = bw * a + bu * b + bv * c;
+    h.positionLocal = RayPlanePoint(a, b, c, rayOrigin, rayDirection, bw * a + bu * b + bv * c);
     h.normal = unit(glm::cross(b - a, c - a));
-    h.magnitudeLocal = MaxAbs(a, b, c);
     return h;
   }
   const glm::dvec3 a(mesh.positions[tri.x]), b(mesh.positions[tri.y]), c(mesh.positions[tri.z]);
   h.instanced = true;
-  h.positionObject = bw * a + bu * b + bv * c;
+  const glm::dvec3 oObject(rec.localToObject * glm::dvec4(rayOrigin, 1.0));
+  const glm::dvec3 dObject(glm::dmat3(rec.localToObject) * rayDirection);
+  h.positionObject = RayPlanePoint(a, b, c, oObject, dObject, bw * a + bu * b + bv * c);
   h.normalObject = unit(glm::cross(b - a, c - a));
   h.positionLocal = glm::dvec3(rec.objectToLocal * glm::dvec4(h.positionObject, 1.0));
   h.normal = unit(rec.normalToLocal * h.normalObject);
-  h.magnitudeObject = MaxAbs(a, b, c);
-  const auto toLocal = [&](const glm::dvec3& p) { return glm::dvec3(rec.objectToLocal * glm::dvec4(p, 1.0)); };
-  h.magnitudeLocal = MaxAbs(toLocal(a), toLocal(b), toLocal(c));
   return h;
 }
 
@@ -311,12 +352,11 @@ glm::dvec3 ShadingNormal(const RayScene::Impl& impl, int instance, unsigned prim
 
 glm::vec3 AoRayOrigin(const RayScene::Impl& impl, int instance, const RebuiltHit& hit, double facingSign) {
   const glm::vec3 n(facingSign * hit.normal);
-  if (!hit.instanced) return OffsetRayOrigin(glm::vec3(hit.positionLocal), n, float(hit.magnitudeLocal));
+  if (!hit.instanced) return OffsetRayOrigin(glm::vec3(hit.positionLocal), n);
   const InstanceRecord& rec = impl.instances[std::size_t(instance)];
-  const glm::vec3 po = OffsetRayOrigin(glm::vec3(hit.positionObject), glm::vec3(facingSign * hit.normalObject),
-                                       float(hit.magnitudeObject));
+  const glm::vec3 po = OffsetRayOrigin(glm::vec3(hit.positionObject), glm::vec3(facingSign * hit.normalObject));
   const glm::dvec3 pl(rec.objectToLocal * glm::dvec4(glm::dvec3(po), 1.0));
-  return OffsetRayOrigin(glm::vec3(pl), n, float(hit.magnitudeLocal));
+  return OffsetRayOrigin(glm::vec3(pl), n);
 }
 
 }  // namespace ao

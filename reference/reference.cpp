@@ -13,6 +13,7 @@
 #include "ao/core/progress.h"
 #include "ao/core/run_record.h"
 #include "ao/core/sampling.h"
+#include "ao/core/statistics.h"
 #include "denormals.h"
 #include "ray_scene_impl.h"
 #include "raw_rays.h"
@@ -25,9 +26,16 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxReplicates = 64;
 constexpr std::int64_t kPixelGrain = 16;  // pixels per ParallelFor chunk (fixed: results never depend on it)
 
-// Per-pixel sampling state: one running sum per replicate, all replicates at the same count.
+// Per-pixel sampling state. Adaptive runs have two stages (see "Adaptive stopping" below): a pilot
+// on replicates [0, K) that decides the sample count, then the estimate on fresh replicates
+// [K, 2K) with that count; fixed-count runs have only the first stage.
 struct PixelState {
-  std::int64_t perReplicate = 0;  // samples taken by each replicate
+  std::int64_t perReplicate = 0;       // samples taken by each replicate of the current stage
+  std::int64_t finalPerReplicate = 0;  // the final stage's count per replicate (0: still piloting)
+  std::int64_t pilotSamples = 0;       // samples the pilot took (all replicates)
+  double pilotAccessibility = 1.0;     // the pilot's estimate, kept while the final stage is empty
+  double pilotStdError = 0.0;
+  bool finalStage = false;
   bool done = false;
   bool converged = false;
 };
@@ -35,7 +43,7 @@ struct PixelState {
 // Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal Basis, Revisited",
 // JCGT 6(1), 2017, listing 3): branch-free apart from the sign, no normalisation.
 void Basis(const glm::dvec3& n, glm::dvec3& t, glm::dvec3& b) {
-  const double sign = std::copysign(1.0, n.z);
+  const double sign = n.z >= 0.0 ? 1.0 : -1.0;  // not copysign: -0 and +0 (winding) give one frame
   const double a = -1.0 / (sign + n.z);
   const double c = n.x * n.y * a;
   t = glm::dvec3(1.0 + sign * n.x * n.x * a, sign * c, -sign * n.x);
@@ -93,6 +101,12 @@ const SobolDim1Table& ReversedSobolDim1() {
 
 constexpr int kBlock = 64;  // samples per structure-of-arrays block (one pixel's replicate at 512 spp)
 
+// Dimension 2 of a sample (the falloff's random distance), padded as in Burley 2020 §4: its own
+// shuffle of the index and its own scramble, i.e. an independent 1-D stratified sequence.
+inline std::uint32_t PaddedDim2(std::uint32_t reversedIndex, std::uint32_t shuffleSeed, std::uint32_t dimSeed) {
+  return OwenSobolDim0(Reverse(LaineKarrasPermutation(reversedIndex, shuffleSeed)), dimSeed);
+}
+
 class Sampler {
  public:
   Sampler(const RayScene::Impl& impl, const ReferenceSettings& s) : impl_(impl), s_(s) {
@@ -107,8 +121,11 @@ class Sampler {
     finite_ = std::isfinite(d.radiusWorld);
     radiusLocal_ = finite_ ? d.radiusWorld * impl.frameScale : std::numeric_limits<double>::infinity();
     tfar_ = finite_ ? float(radiusLocal_) : std::numeric_limits<float>::infinity();
-    needDistance_ = finite_ && d.falloff.kind != Falloff::Kind::kNone;
+    const bool falloff = finite_ && d.falloff.kind != Falloff::Kind::kNone;
+    needDistance_ = falloff && s.falloffQuery == FalloffQuery::kIntersect;
+    randomDistance_ = falloff && s.falloffQuery == FalloffQuery::kOcclusion;
     uniform_ = d.weighting == Weighting::kUniform;
+    shading_ = d.normals == NormalSource::kShading;
     oneMinusCosCone_ = float(1.0 - cosCone_);
     sin2ConeF_ = float(sin2Cone_);
     sinBiasF_ = float(sinBias_);
@@ -141,38 +158,56 @@ class Sampler {
     }
   }
 
-  // Adds `count` samples (indices first.. of every replicate) to `sums`; returns rays traced.
-  std::int64_t Run(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
-                   double* sums) const {
-    return Generate(hit, pixelIndex, first, count, [&](const float* dx, const float* dy, const float* dz, int lanes,
-                                                       const int* laneReplicate) {
-      Trace(hit.aoOrigin, dx, dy, dz, lanes, laneReplicate, sums);
-    });
+  // Random far distance of the falloff as an occlusion query: with S = W^-1(u) for u uniform,
+  // P(S > s) = W(s), so E[[t <= R S]] = W(t/R) -- the same expectation as the sample value
+  // W(t/R) [t <= R] of the intersection query, at the cost of an occlusion ray.
+  float RandomFar(std::uint32_t fixedPoint) const {
+    const float u = ToUnitFloat(fixedPoint);
+    switch (s_.definition.falloff.kind) {
+      case Falloff::Kind::kQuadratic: return tfar_ * std::sqrt(u);  // W = 1 - s^2: s = sqrt(1 - u') ~ sqrt(u)
+      case Falloff::Kind::kLinear: return tfar_ * u;                // W = 1 - s
+      case Falloff::Kind::kPower: return tfar_ * float(std::pow(double(u), 1.0 / s_.definition.falloff.power));
+      case Falloff::Kind::kNone: break;
+    }
+    return tfar_;
   }
 
-  // The directions Run traces, in the same packets, handed to `sink(dx, dy, dz, lanes, replicate)`.
-  // Structure of arrays, kBlock samples of one replicate at a time: the integer scrambles and the
-  // direction maths run as loops the compiler vectorises; only the Sobol table lookups and the
-  // packing into packets stay scalar. Same operations in the same order as the per-sample form
-  // (OwenSobolSample, then the cone formulas), so values and packet order are unchanged.
-  template <class Sink>
-  std::int64_t Generate(const PrimaryHit& hit, std::uint64_t pixelIndex, std::int64_t first, std::int64_t count,
-                        Sink&& sink) const {
-    const glm::dvec3 n =
-        s_.definition.normals == NormalSource::kShading ? hit.shadingNormal : hit.geometricNormal;
+  // Adds `count` samples (indices first.. of replicates replicateBase + [0, K)) to `sums`;
+  // returns rays traced.
+  std::int64_t Run(const PrimaryHit& hit, std::uint64_t pixelIndex, int replicateBase, std::int64_t first,
+                   std::int64_t count, double* sums) const {
+    return Generate(
+        hit, pixelIndex, replicateBase, first, count,
+        [&](const float* dx, const float* dy, const float* dz, const float* far, int lanes, const int* laneReplicate) {
+          Trace(hit, dx, dy, dz, far, lanes, laneReplicate, sums);
+        },
+        [&](int r) { sums[r] += 1.0; });
+  }
+
+  // The directions Run traces, in the same packets, handed to `sink(dx, dy, dz, far, lanes,
+  // replicate)`; samples that score as occluded without a ray (below the geometric plane with
+  // shading normals) go to `blocked(replicate)`. Structure of arrays, kBlock samples of one
+  // replicate at a time: the integer scrambles and the direction maths run as loops the compiler
+  // vectorises; only the Sobol table lookups and the packing into packets stay scalar. Same
+  // operations in the same order as the per-sample form (OwenSobolSample, then the cone formulas).
+  template <class Sink, class Blocked>
+  std::int64_t Generate(const PrimaryHit& hit, std::uint64_t pixelIndex, int replicateBase, std::int64_t first,
+                        std::int64_t count, Sink&& sink, Blocked&& blocked) const {
+    const glm::dvec3 n = shading_ ? hit.shadingNormal : hit.geometricNormal;
     glm::dvec3 t, b;
     Basis(n, t, b);
-    const glm::vec3 tf(t), bf(b), nf(n);
+    const glm::vec3 tf(t), bf(b), nf(n), ng(hit.geometricNormal);
     const SobolDim1Table& table = ReversedSobolDim1();
     std::int64_t rays = 0;
     int lanes = 0;
     int laneReplicate[16];
-    float dx[16], dy[16], dz[16];
-    alignas(64) std::uint32_t a[kBlock], c[kBlock];
+    float dx[16], dy[16], dz[16], far[16];
+    alignas(64) std::uint32_t a[kBlock], c[kBlock], g[kBlock];
     alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock], cosTh[kBlock];
     for (int r = 0; r < s_.replicates; ++r) {
-      const std::uint32_t seed = SequenceSeed(s_.seed, pixelIndex, std::uint32_t(r));
+      const std::uint32_t seed = SequenceSeed(s_.seed, pixelIndex, std::uint32_t(replicateBase + r));
       const std::uint32_t seed0 = DimensionSeed(seed, 0), seed1 = DimensionSeed(seed, 1);
+      const std::uint32_t seed2 = DimensionSeed(seed, 2), seed3 = DimensionSeed(seed, 3);
       for (std::int64_t j0 = first; j0 < first + count; j0 += kBlock) {
         const int m = int(std::min<std::int64_t>(kBlock, first + count - j0));
         if (s_.sampler == SamplerKind::kOwenSobol) {
@@ -185,21 +220,32 @@ class Sampler {
           }
           for (int e = 0; e < m; ++e) a[e] = table.Apply(a[e]);  // rev(Sobol_1(idx)), scalar lookups
           for (int e = 0; e < m; ++e) a[e] = Reverse(LaineKarrasPermutation(a[e], seed1));
+          if (randomDistance_)
+            for (int e = 0; e < m; ++e) g[e] = PaddedDim2(Reverse(jb + std::uint32_t(e)), seed2, seed3);
         } else {
           for (int e = 0; e < m; ++e) {
             c[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 0));
             a[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 1));
+            g[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 2));
           }
         }
         Directions(c, a, m, tf, bf, nf, cosTh, ox, oy, oz);  // c: dimension 0 (theta), a: dimension 1 (phi)
         for (int e = 0; e < m; ++e) {
           if (cosTh[e] < sinBiasF_) continue;  // theta > pi/2 - beta: counts as open (value 0)
+          // Shading normals: a direction below the geometric tangent plane enters the surface it
+          // leaves, which blocks it at distance 0 (value W(0) = 1) -- decided here, not by a ray,
+          // because the ray would pass its own triangle (RejectOwnPrimitive) and see behind it.
+          if (shading_ && ox[e] * ng.x + oy[e] * ng.y + oz[e] * ng.z <= 0.0f) {
+            blocked(r);
+            continue;
+          }
           dx[lanes] = ox[e];
           dy[lanes] = oy[e];
           dz[lanes] = oz[e];
+          far[lanes] = randomDistance_ ? RandomFar(g[e]) : tfar_;
           laneReplicate[lanes] = r;
           if (++lanes == 16) {
-            sink(dx, dy, dz, lanes, laneReplicate);
+            sink(dx, dy, dz, far, lanes, laneReplicate);
             rays += lanes;
             lanes = 0;
           }
@@ -207,30 +253,31 @@ class Sampler {
       }
     }
     if (lanes > 0) {
-      sink(dx, dy, dz, lanes, laneReplicate);
+      sink(dx, dy, dz, far, lanes, laneReplicate);
       rays += lanes;
     }
     return rays;
   }
 
- float TfarLocal() const { return tfar_; }
+  bool UsesIntersection() const { return needDistance_; }
 
  private:
-  void Trace(const glm::vec3& org, const float* dx, const float* dy, const float* dz, int lanes,
+  void Trace(const PrimaryHit& hit, const float* dx, const float* dy, const float* dz, const float* far, int lanes,
              const int* laneReplicate, double* sums) const {
+    const glm::vec3& org = hit.aoOrigin;
     alignas(64) int valid[16];
     RayContext ctx;
-    InitRayContext(ctx, RayKind::kAo, /*incoherent=*/true);
+    InitAoContext(ctx, hit.instance, hit.primitive);
     if (!needDistance_) {
       alignas(64) RTCRay16 ray;
-      FillRays(ray, org, dx, dy, dz, lanes, valid);
+      FillRays(ray, org, dx, dy, dz, far, lanes, valid);
       rtcOccluded16(valid, impl_.top, &ctx.embree, &ray);
       for (int i = 0; i < lanes; ++i)
         if (ray.tfar[i] == -std::numeric_limits<float>::infinity()) sums[laneReplicate[i]] += 1.0;
       return;
     }
     alignas(64) RTCRayHit16 rh;
-    FillRays(rh.ray, org, dx, dy, dz, lanes, valid);
+    FillRays(rh.ray, org, dx, dy, dz, far, lanes, valid);
     for (int i = 0; i < 16; ++i) {
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
@@ -243,8 +290,8 @@ class Sampler {
     }
   }
 
-  void FillRays(RTCRay16& ray, const glm::vec3& org, const float* dx, const float* dy, const float* dz, int lanes,
-                int* valid) const {
+  static void FillRays(RTCRay16& ray, const glm::vec3& org, const float* dx, const float* dy, const float* dz,
+                       const float* far, int lanes, int* valid) {
     for (int i = 0; i < 16; ++i) {
       const bool on = i < lanes;
       valid[i] = on ? -1 : 0;
@@ -255,7 +302,7 @@ class Sampler {
       ray.dir_y[i] = on ? dy[i] : 0.0f;
       ray.dir_z[i] = on ? dz[i] : 1.0f;
       ray.tnear[i] = 0.0f;
-      ray.tfar[i] = tfar_;
+      ray.tfar[i] = on ? far[i] : 0.0f;
       ray.time[i] = 0.0f;
       ray.mask[i] = 0xffffffffu;
       ray.id[i] = unsigned(i);
@@ -267,7 +314,7 @@ class Sampler {
   const ReferenceSettings& s_;
   double cosCone_ = 0.0, sin2Cone_ = 1.0, sinBias_ = 0.0, radiusLocal_ = 0.0;
   float tfar_ = 0.0f, oneMinusCosCone_ = 1.0f, sin2ConeF_ = 1.0f, sinBiasF_ = 0.0f;
-  bool finite_ = false, needDistance_ = false, uniform_ = true;
+  bool finite_ = false, needDistance_ = false, randomDistance_ = false, uniform_ = true, shading_ = false;
 };
 
 struct Estimate {
@@ -293,35 +340,94 @@ Estimate Estimate_(const double* sums, int k, std::int64_t perReplicate) {
 
 std::int64_t RoundUp(std::int64_t v, std::int64_t m) { return (v + m - 1) / m * m; }
 
-// Adaptive stopping claims "this pixel's standard error is <= target" only when the one-sided 99%
-// upper confidence bound of its standard error is: with K normal replicate means, (K-1) s^2/sigma^2
-// is chi-square with K-1 degrees of freedom, so sigma <= s sqrt((K-1)/chi2_{K-1}(0.01)) with 99%
-// confidence. The quantile uses Wilson & Hilferty's cube-root normal approximation (1931; within
-// ~3% of the exact quantile for K-1 >= 3), z_0.01 = -2.3263.
-double StderrConfidenceFactor(int k) {
+// Adaptive stopping (stderrTarget T > 0), two stages per pixel:
+// 1. Pilot: rounds of batchSpp samples on replicates [0, K) until its standard error s <= sqrt(2)
+//    c_K T (after at least EffectiveMinSpp() samples), or until the cap. A pilot whose replicates
+//    show no variation at all (every sample hit, or every one missed) continues to FloorSpp()
+//    instead: only then is its estimate final (see FloorSpp).
+// 2. Final: the same number of samples on fresh, independent scrambles [K, 2K). The pixel's
+//    estimate is the mean of both stages; its standard error is the final stage's alone, divided
+//    by sqrt(2). The final stage's count depends only on the pilot, so its spread is an honest
+//    K-replicate estimate (Student's t, K - 1 degrees of freedom), which the pilot's is not:
+//    stopping on the pilot's own spread selects pilots whose spread happens to be small (with the
+//    old one-stage rule, 80% of pixels were within 2 claimed standard errors where the t
+//    distribution predicts 91%). The pilot's mean, though, is nearly independent of its spread
+//    (exactly so for normal replicate means), so it still adds its samples to the estimate; the
+//    bias that data-dependent stopping can give it is measured by the statistical tests
+//    (adaptive_test.cpp: below 0.1 T).
+// c_K = sqrt(chi2_{K-1}(0.10) / (K - 1)): the pilot stops where the one-sided 90% upper confidence
+// bound of its true standard error is <= sqrt(2) T, so the two stages' mean (twice the samples)
+// meets the target in ~90% of pixels (the pilot's first-passage selection lowers this a little;
+// the tests measure it). c_8 = 0.636.
+double PilotStopFactor(int k) {
   const double nu = k - 1;
-  const double a = 2.0 / (9.0 * nu);
-  const double q = nu * std::pow(std::max(1e-3, 1.0 - a - 2.3263478740408408 * std::sqrt(a)), 3.0);
-  return std::sqrt(nu / q);
+  return std::sqrt(2.0 * ChiSquareQuantile(nu, 0.10) / nu);
 }
 
-// One round for one pixel: the next batch, then the stopping rule. Shared by the image and the
-// single-pixel path so both give identical values.
-std::int64_t AdvancePixel(const Sampler& sampler, const ReferenceSettings& s, std::int64_t sppCap,
-                          std::int64_t minSpp, double confidence, const PrimaryHit& hit, std::uint64_t pixelIndex, PixelState& st,
-                          double* sums) {
+// Shared by the image and the single-pixel path so both give identical values.
+struct RoundRule {
+  std::int64_t sppCap;      // per stage
+  std::int64_t minSpp;      // pilot minimum
+  std::int64_t floorSpp;    // pilot minimum when it shows no variation
+  double stopFactor;        // c_K
+};
+
+// One round for one pixel: the next batch of its current stage, then the stopping rule.
+std::int64_t AdvancePixel(const Sampler& sampler, const ReferenceSettings& s, const RoundRule& rule,
+                          const PrimaryHit& hit, std::uint64_t pixelIndex, PixelState& st, double* sums) {
   const int k = s.replicates;
+  const bool adaptive = s.stderrTarget > 0.0;
+  if (st.finalStage) {
+    const std::int64_t add = std::min<std::int64_t>(s.batchSpp / k, st.finalPerReplicate - st.perReplicate);
+    const std::int64_t rays = sampler.Run(hit, pixelIndex, k, st.perReplicate, add, sums);
+    st.perReplicate += add;
+    if (st.perReplicate >= st.finalPerReplicate) st.done = st.converged = true;
+    return rays;
+  }
   const std::int64_t have = st.perReplicate * k;
-  const std::int64_t add = std::min<std::int64_t>(s.batchSpp, sppCap - have) / k;
-  const std::int64_t rays = sampler.Run(hit, pixelIndex, st.perReplicate, add, sums);
+  const std::int64_t add = std::min<std::int64_t>(s.batchSpp, rule.sppCap - have) / k;
+  const std::int64_t rays = sampler.Run(hit, pixelIndex, 0, st.perReplicate, add, sums);
   st.perReplicate += add;
   const std::int64_t n = st.perReplicate * k;
-  if (s.stderrTarget > 0.0 && n >= minSpp && confidence * Estimate_(sums, k, st.perReplicate).stdError <= s.stderrTarget) {
-    st.done = true;
-    st.converged = true;
+  if (adaptive && n >= rule.minSpp) {
+    const Estimate e = Estimate_(sums, k, st.perReplicate);
+    if (e.stdError == 0.0) {
+      if (n >= rule.floorSpp) st.done = st.converged = true;  // no variation in FloorSpp samples
+    } else if (e.stdError <= rule.stopFactor * s.stderrTarget) {
+      st.pilotSamples = n;
+      st.pilotAccessibility = e.accessibility;
+      st.pilotStdError = e.stdError;
+      st.finalStage = true;
+      st.finalPerReplicate = st.perReplicate;
+      st.perReplicate = 0;
+      std::fill(sums, sums + k, 0.0);
+      return rays;
+    }
   }
-  if (n >= sppCap) st.done = true;
+  if (n >= rule.sppCap) st.done = true;
   return rays;
+}
+
+// The pixel's reported estimate (see "Adaptive stopping"): the pilot's alone while the final stage
+// has no samples (a time budget ended the run, or the pilot ended the pixel); else both stages
+// weighted by their sample counts, with the final stage's spread for both when it is complete
+// (equal counts: SE = s_final / sqrt 2) and each stage's own spread after a time budget.
+Estimate PixelResult(const PixelState& st, const double* sums, int k) {
+  if (!st.finalStage) return Estimate_(sums, k, st.perReplicate);
+  if (st.perReplicate == 0) return {st.pilotAccessibility, st.pilotStdError};
+  const Estimate f = Estimate_(sums, k, st.perReplicate);
+  const double nFinal = double(st.perReplicate * k), nPilot = double(st.pilotSamples);
+  const double wf = nFinal / (nFinal + nPilot), wp = 1.0 - wf;
+  const double a = wp * st.pilotAccessibility + wf * f.accessibility;
+  const double pilotSe = st.perReplicate >= st.finalPerReplicate ? f.stdError : st.pilotStdError;
+  return {std::clamp(a, 0.0, 1.0), std::sqrt(wp * wp * pilotSe * pilotSe + wf * wf * f.stdError * f.stdError)};
+}
+
+// Samples behind a pixel's reported estimate.
+std::int64_t PixelSamples(const PixelState& st, int k) { return st.perReplicate * k + st.pilotSamples; }
+
+RoundRule MakeRule(const ReferenceSettings& s) {
+  return {RoundUp(s.spp, s.replicates), s.EffectiveMinSpp(), s.FloorSpp(), PilotStopFactor(s.replicates)};
 }
 
 }  // namespace
@@ -341,18 +447,22 @@ void ReferenceSettings::Validate() const {
   if (minSpp < 0) throw Error(fmt::format("reference: min_spp {} must be >= 0", minSpp));
 }
 
-// Why 2.15/target: a pixel whose rays all miss reports stderr 0 and would stop at once. With n
-// independent samples, an occluder covering a fraction p of the (weighted) hemisphere is missed
-// by all of them with probability (1-p)^n <= 1% as soon as p >= ln(100)/n = 4.6/n; below that, the
-// pixel's true standard error is at most sqrt(p/n) <= sqrt(4.6)/n = 2.15/n (sample values lie in
-// [0,1]). So n >= 2.15/target keeps such a false stop within the target in 99% of cases;
-// stratified (Owen-scrambled) points miss small occluders less often, so this is conservative.
 std::int64_t ReferenceSettings::EffectiveMinSpp() const {
-  if (minSpp > 0) return RoundUp(minSpp, replicates);
-  if (!(stderrTarget > 0.0)) return RoundUp(batchSpp, replicates);
+  return RoundUp(minSpp > 0 ? minSpp : batchSpp, replicates);
+}
+
+// Why 2.15/target: a pilot whose rays all miss (or all hit) reports stderr 0 and would stop at
+// once. With n independent samples, an occluder covering a fraction p of the (weighted) hemisphere
+// is missed by all of them with probability (1-p)^n <= 1% as soon as p >= ln(100)/n = 4.6/n; below
+// that, the pixel's true standard error is at most sqrt(p/n) <= sqrt(4.6)/n = 2.15/n (sample
+// values lie in [0,1]). So n >= 2.15/target keeps such a false stop within the target in 99% of
+// cases; stratified (Owen-scrambled) points miss small occluders less often, so this is
+// conservative. Only pixels without variation pay it; the others stop by their spread.
+std::int64_t ReferenceSettings::FloorSpp() const {
+  if (!(stderrTarget > 0.0)) return EffectiveMinSpp();
   const double n = std::ceil(2.15 / stderrTarget);
   const std::int64_t derived = n < 1e12 ? std::int64_t(n) : std::int64_t(1e12);
-  return RoundUp(std::max<std::int64_t>(batchSpp, derived), batchSpp);
+  return std::max(EffectiveMinSpp(), RoundUp(derived, batchSpp));
 }
 
 ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
@@ -364,9 +474,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
                             hits.height, camera.width, camera.height));
   const RayScene::Impl& impl = scene.GetImpl();
   const int k = settings.replicates;
-  const std::int64_t sppCap = RoundUp(settings.spp, k);
-  const std::int64_t minSpp = settings.EffectiveMinSpp();
-  const double confidence = StderrConfidenceFactor(k);
+  const RoundRule rule = MakeRule(settings);
   const Sampler sampler(impl, settings);
   const int w = hits.width, h = hits.height;
   const std::size_t count = hits.hits.size();
@@ -393,7 +501,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
       std::int64_t rays = 0;
       for (std::int64_t a = b; a < e; ++a) {
         const auto i = std::size_t(active[std::size_t(a)]);
-        rays += AdvancePixel(sampler, settings, sppCap, minSpp, confidence, hits.hits[i], std::uint64_t(i), state[i],
+        rays += AdvancePixel(sampler, settings, rule, hits.hits[i], std::uint64_t(i), state[i],
                              &sums[i * std::size_t(k)]);
       }
       chunkRays[std::size_t(b / kPixelGrain)] = rays;
@@ -422,12 +530,14 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   double seSum = 0.0, sppSum = 0.0;
   for (std::size_t i = 0; i < count; ++i) {
     if (hits.hits[i].IsSky()) continue;
-    const Estimate e = Estimate_(&sums[i * std::size_t(k)], k, state[i].perReplicate);
-    const std::int64_t n = state[i].perReplicate * k;
+    const PixelState& ps = state[i];
+    const Estimate e = PixelResult(ps, &sums[i * std::size_t(k)], k);
+    const std::int64_t n = PixelSamples(ps, k);
     img.accessibility.data[i] = float(e.accessibility);
     img.stdError.data[i] = float(e.stdError);
-    img.spp.data[i] = float(n);
+    img.spp.data[i] = float(n);  // the samples behind the estimate, pilot included
     st.samples += n;
+    st.pilotSamples += ps.pilotSamples;
     seSum += e.stdError;
     sppSum += double(n);
     st.maxStderr = std::max(st.maxStderr, e.stdError);
@@ -460,16 +570,16 @@ PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hi
   const Sampler sampler(scene.GetImpl(), settings);
   std::vector<double> sums(std::size_t(k), 0.0);
   PixelState st;
+  const RoundRule rule = MakeRule(settings);
   DenormalsFlushed ftz;
   while (!st.done)
-    out.raysTraced += AdvancePixel(sampler, settings, RoundUp(settings.spp, k), settings.EffectiveMinSpp(),
-                                   StderrConfidenceFactor(k), hit,
-                                   std::uint64_t(i), st, sums.data());
+    out.raysTraced += AdvancePixel(sampler, settings, rule, hit, std::uint64_t(i), st, sums.data());
   scene.GetImpl().ThrowIfDeviceError("tracing AO rays");
-  const Estimate e = Estimate_(sums.data(), k, st.perReplicate);
+  const Estimate e = PixelResult(st, sums.data(), k);
   out.accessibility = e.accessibility;
   out.stdError = e.stdError;
-  out.spp = st.perReplicate * k;
+  out.spp = PixelSamples(st, k);
+  out.pilotSpp = st.pilotSamples;
   for (int r = 0; r < k; ++r) out.replicateMeans.push_back(1.0 - sums[std::size_t(r)] / double(st.perReplicate));
   return out;
 }
@@ -478,28 +588,50 @@ RawAoRays GenerateAoRays(const RayScene& scene, const PrimaryHits& hits, const R
   settings.Validate();
   const Sampler sampler(scene.GetImpl(), settings);
   RawAoRays out;
-  out.tfar = sampler.TfarLocal();
   const std::int64_t perReplicate = RoundUp(settings.spp, settings.replicates) / settings.replicates;
   for (std::size_t i = 0; i < hits.hits.size(); ++i) {
     const PrimaryHit& hit = hits.hits[i];
     if (hit.IsSky()) continue;
-    sampler.Generate(hit, std::uint64_t(i), 0, perReplicate,
-                     [&](const float* dx, const float* dy, const float* dz, int lanes, const int*) {
-                       for (int l = 0; l < 16; ++l) {  // padded to whole packets, as the reference traces them
-                         out.ox.push_back(hit.aoOrigin.x);
-                         out.oy.push_back(hit.aoOrigin.y);
-                         out.oz.push_back(hit.aoOrigin.z);
-                         out.dx.push_back(l < lanes ? dx[l] : 0.0f);
-                         out.dy.push_back(l < lanes ? dy[l] : 0.0f);
-                         out.dz.push_back(l < lanes ? dz[l] : 1.0f);
-                         out.valid.push_back(l < lanes ? -1 : 0);
-                       }
-                     });
+    sampler.Generate(
+        hit, std::uint64_t(i), 0, 0, perReplicate,
+        [&](const float* dx, const float* dy, const float* dz, const float* far, int lanes, const int*) {
+          for (int l = 0; l < 16; ++l) {  // padded to whole packets, as the reference traces them
+            out.ox.push_back(hit.aoOrigin.x);
+            out.oy.push_back(hit.aoOrigin.y);
+            out.oz.push_back(hit.aoOrigin.z);
+            out.dx.push_back(l < lanes ? dx[l] : 0.0f);
+            out.dy.push_back(l < lanes ? dy[l] : 0.0f);
+            out.dz.push_back(l < lanes ? dz[l] : 1.0f);
+            out.tfar.push_back(l < lanes ? far[l] : 0.0f);
+            out.valid.push_back(l < lanes ? -1 : 0);
+          }
+        },
+        [](int) {});
   }
   return out;
 }
 
-std::int64_t TraceRawOcclusion(const RayScene& scene, const RawAoRays& rays) {
+namespace {
+void FillRawPacket(const RawAoRays& rays, std::size_t o, RTCRay16& ray, int* valid) {
+  for (int i = 0; i < 16; ++i) {
+    valid[i] = rays.valid[o + std::size_t(i)];
+    ray.org_x[i] = rays.ox[o + std::size_t(i)];
+    ray.org_y[i] = rays.oy[o + std::size_t(i)];
+    ray.org_z[i] = rays.oz[o + std::size_t(i)];
+    ray.dir_x[i] = rays.dx[o + std::size_t(i)];
+    ray.dir_y[i] = rays.dy[o + std::size_t(i)];
+    ray.dir_z[i] = rays.dz[o + std::size_t(i)];
+    ray.tnear[i] = 0.0f;
+    ray.tfar[i] = rays.tfar[o + std::size_t(i)];
+    ray.time[i] = 0.0f;
+    ray.mask[i] = 0xffffffffu;
+    ray.id[i] = unsigned(i);
+    ray.flags[i] = 0;
+  }
+}
+}  // namespace
+
+std::int64_t TraceRaw(const RayScene& scene, const RawAoRays& rays, RawQuery query) {
   const RayScene::Impl& impl = scene.GetImpl();
   const std::int64_t packets = std::int64_t(rays.valid.size() / 16);
   constexpr std::int64_t kPacketGrain = 64;  // ~ one 16-pixel chunk of the reference at 64 spp
@@ -508,28 +640,25 @@ std::int64_t TraceRawOcclusion(const RayScene& scene, const RawAoRays& rays) {
     DenormalsFlushed ftz;
     std::int64_t occluded = 0;
     RayContext ctx;
-    InitRayContext(ctx, RayKind::kAo, /*incoherent=*/true);
+    InitRayContext(ctx, RayKind::kAo, /*incoherent=*/true);  // raw: no context filter
     for (std::int64_t p = b; p < e; ++p) {
-      alignas(64) RTCRay16 ray;
       alignas(64) int valid[16];
       const std::size_t o = std::size_t(p) * 16;
-      for (int i = 0; i < 16; ++i) {
-        valid[i] = rays.valid[o + std::size_t(i)];
-        ray.org_x[i] = rays.ox[o + std::size_t(i)];
-        ray.org_y[i] = rays.oy[o + std::size_t(i)];
-        ray.org_z[i] = rays.oz[o + std::size_t(i)];
-        ray.dir_x[i] = rays.dx[o + std::size_t(i)];
-        ray.dir_y[i] = rays.dy[o + std::size_t(i)];
-        ray.dir_z[i] = rays.dz[o + std::size_t(i)];
-        ray.tnear[i] = 0.0f;
-        ray.tfar[i] = rays.tfar;
-        ray.time[i] = 0.0f;
-        ray.mask[i] = 0xffffffffu;
-        ray.id[i] = unsigned(i);
-        ray.flags[i] = 0;
+      if (query == RawQuery::kOcclusion) {
+        alignas(64) RTCRay16 ray;
+        FillRawPacket(rays, o, ray, valid);
+        rtcOccluded16(valid, impl.top, &ctx.embree, &ray);
+        for (int i = 0; i < 16; ++i) occluded += valid[i] != 0 && ray.tfar[i] == -std::numeric_limits<float>::infinity();
+      } else {
+        alignas(64) RTCRayHit16 rh;
+        FillRawPacket(rays, o, rh.ray, valid);
+        for (int i = 0; i < 16; ++i) {
+          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, impl.top, &ctx.embree, &rh);
+        for (int i = 0; i < 16; ++i) occluded += valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
       }
-      rtcOccluded16(valid, impl.top, &ctx.embree, &ray);
-      for (int i = 0; i < 16; ++i) occluded += valid[i] != 0 && ray.tfar[i] == -std::numeric_limits<float>::infinity();
     }
     partial[std::size_t(b / kPacketGrain)] = occluded;
   });

@@ -1,6 +1,8 @@
-// Reference benchmarks (DESIGN.md §7): rays/s of the reference vs raw Embree occlusion queries over
-// the same precomputed rays (Sponza, bunny), and rays needed to reach a standard error of 0.005 on
-// the default scene, adaptive vs uniform. Run by hand: build/<dir>/tests/bench/reference_bench.
+// Reference benchmarks (DESIGN.md §7): rays/s of the reference vs raw Embree queries over the same
+// precomputed rays (Sponza, bunny), for both query kinds: occlusion (cosine, and the hbao
+// definition's falloff as a random distance) and intersection (the falloff from the hit
+// distance); and rays needed to reach a standard error of 0.005 on the default scene, adaptive vs
+// uniform. Run by hand: build/<dir>/tests/bench/reference_bench.
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -20,12 +22,16 @@ namespace {
 
 constexpr int kSpp = 64;  // per pixel per iteration; 8 replicates x 8
 
+// The three ray sets of a scene: cosine (occlusion, fixed far distance), hbao with the falloff as
+// a random distance (occlusion), hbao with the falloff from the hit distance (intersection).
+enum Query { kCosine = 0, kHbaoOcclusion = 1, kHbaoIntersect = 2 };
+
 struct Fixture {
   ResolvedScene resolved;
   std::unique_ptr<RayScene> rays;
   PrimaryHits hits;
-  ReferenceSettings settings;
-  RawAoRays raw;
+  ReferenceSettings settings[3];
+  RawAoRays raw[3];
 };
 
 // Scenes are loaded once; nullptr when the model is absent (../shared/scenes missing).
@@ -37,13 +43,20 @@ Fixture* Get(const std::string& manifest, int w, int h) {
   try {
     f = std::make_unique<Fixture>();
     f->resolved = ResolveScene(ManifestFromArgument(std::string(AO_SOURCE_DIR) + "/" + manifest), std::array<int, 2>{w, h});
-    f->rays = std::make_unique<RayScene>(f->resolved.scene, f->resolved.manifest.effects);
+    f->rays = std::make_unique<RayScene>(f->resolved.scene, f->resolved.manifest.effects,
+                                         ViewFrameCentre(f->resolved.scene, f->resolved.camera));
     RenderGBuffer(*f->rays, f->resolved.camera, GBufferOptions{}, &f->hits);
-    // Cosine, no falloff: pure occlusion queries, the same query type as the raw baseline.
-    f->settings.definition = PresetCosine(f->resolved.manifest.ao.radius.value_or(f->resolved.defaultRadiusWorld));
-    f->settings.spp = kSpp;
-    f->settings.batchSpp = kSpp;
-    f->raw = GenerateAoRays(*f->rays, f->hits, f->settings);
+    const Manifest& m = f->resolved.manifest;
+    const double radius = m.ao.radius.value_or(f->resolved.defaultRadiusWorld);
+    f->settings[kCosine].definition = PresetCosine(radius);
+    f->settings[kHbaoOcclusion].definition = PresetHbao(radius, 0.0);
+    f->settings[kHbaoIntersect].definition = PresetHbao(radius, 0.0);
+    f->settings[kHbaoIntersect].falloffQuery = FalloffQuery::kIntersect;
+    for (int q = 0; q < 3; ++q) {
+      f->settings[q].spp = kSpp;
+      f->settings[q].batchSpp = kSpp;
+      f->raw[q] = GenerateAoRays(*f->rays, f->hits, f->settings[q]);
+    }
   } catch (const Error& e) {
     std::fprintf(stderr, "skipping %s: %s\n", manifest.c_str(), e.what());
     f.reset();
@@ -53,7 +66,7 @@ Fixture* Get(const std::string& manifest, int w, int h) {
   return out;
 }
 
-void BM_Reference(benchmark::State& state, const char* manifest) {
+void BM_Reference(benchmark::State& state, const char* manifest, Query q) {
   Fixture* f = Get(manifest, 160, 120);
   if (f == nullptr) {
     state.SkipWithError("scene not available");
@@ -61,7 +74,7 @@ void BM_Reference(benchmark::State& state, const char* manifest) {
   }
   std::int64_t rays = 0;
   for (auto _ : state) {
-    const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, f->settings);
+    const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, f->settings[q]);
     rays += r.stats.raysTraced;
     benchmark::DoNotOptimize(r.image.accessibility.data.data());
   }
@@ -69,31 +82,43 @@ void BM_Reference(benchmark::State& state, const char* manifest) {
   state.counters["rays_per_iter"] = double(rays) / double(state.iterations());
 }
 
-void BM_RawOcclusion(benchmark::State& state, const char* manifest) {
+void BM_Raw(benchmark::State& state, const char* manifest, Query q) {
   Fixture* f = Get(manifest, 160, 120);
   if (f == nullptr) {
     state.SkipWithError("scene not available");
     return;
   }
-  const std::int64_t n = f->raw.Count();
+  const std::int64_t n = f->raw[q].Count();
+  const RawQuery kind = q == kHbaoIntersect ? RawQuery::kIntersection : RawQuery::kOcclusion;
   std::int64_t rays = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(TraceRawOcclusion(*f->rays, f->raw));
+    benchmark::DoNotOptimize(TraceRaw(*f->rays, f->raw[q], kind));
     rays += n;
   }
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_iter"] = double(n);
 }
 
-BENCHMARK_CAPTURE(BM_Reference, sponza, "scenes/sponza.json")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_RawOcclusion, sponza, "scenes/sponza.json")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Reference, bunny, "scenes/bunny.json")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_RawOcclusion, bunny, "scenes/bunny.json")->Unit(benchmark::kMillisecond)->UseRealTime();
+#define AO_REF_BENCH(scene, file)                                                                                  \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime();     \
+  BENCHMARK_CAPTURE(BM_Raw, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime();           \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_occlusion, file, kHbaoOcclusion)                                    \
+      ->Unit(benchmark::kMillisecond)                                                                              \
+      ->UseRealTime();                                                                                             \
+  BENCHMARK_CAPTURE(BM_Raw, scene##_hbao_occlusion, file, kHbaoOcclusion)->Unit(benchmark::kMillisecond)->UseRealTime(); \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_intersect, file, kHbaoIntersect)                                    \
+      ->Unit(benchmark::kMillisecond)                                                                              \
+      ->UseRealTime();                                                                                             \
+  BENCHMARK_CAPTURE(BM_Raw, scene##_hbao_intersect, file, kHbaoIntersect)->Unit(benchmark::kMillisecond)->UseRealTime()
 
-// Rays to reach stderr 0.005 on builtin:demo (its manifest's hbao definition), 120x80 pixels.
-// Adaptive: every pixel stops by the rule of reference.h (99% upper bound of its standard error
-// <= target). Uniform: the smallest spp on the 64-sample grid at which every pixel satisfies the
-// same rule (doubling, then bisection). Both counts are deterministic; time is reported too.
+AO_REF_BENCH(sponza, "scenes/sponza.json");
+AO_REF_BENCH(bunny, "scenes/bunny.json");
+
+// Rays to reach stderr 0.005 on builtin:demo (its manifest's hbao definition), 120x80 pixels, on
+// >= 95% of pixels (the figure README's time-to-truth uses). Adaptive: the two-stage rule of
+// reference.cpp, pilots included. Uniform: the smallest spp on the 64-sample grid at which >= 95%
+// of pixels have a standard error <= target (doubling, then bisection). Both counts are
+// deterministic; time is reported too.
 constexpr double kTarget = 0.005;
 ReferenceSettings DemoSettings(const Fixture& f) {
   ReferenceSettings s;
@@ -104,45 +129,57 @@ ReferenceSettings DemoSettings(const Fixture& f) {
   return s;
 }
 
+double FractionWithin(const ReferenceResult& r, const PrimaryHits& hits) {
+  std::int64_t within = 0, lit = 0;
+  for (std::size_t i = 0; i < hits.hits.size(); ++i) {
+    if (hits.hits[i].IsSky()) continue;
+    ++lit;
+    within += r.image.stdError.data[i] <= kTarget;
+  }
+  return lit > 0 ? double(within) / double(lit) : 1.0;
+}
+
 void BM_RaysToTarget_Adaptive(benchmark::State& state) {
   Fixture* f = Get("scenes/demo.json", 120, 80);
   ReferenceSettings s = DemoSettings(*f);
   s.stderrTarget = kTarget;
   s.spp = 1 << 16;
   ReferenceStats st;
-  for (auto _ : state) st = ComputeReference(*f->rays, f->hits, f->resolved.camera, s).stats;
+  double within = 0.0;
+  for (auto _ : state) {
+    const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, s);
+    st = r.stats;
+    within = FractionWithin(r, f->hits);
+  }
   state.counters["rays"] = double(st.raysTraced);
   state.counters["samples"] = double(st.samples);
+  state.counters["pilot_samples"] = double(st.pilotSamples);
   state.counters["mean_spp"] = st.meanSpp;
-  state.counters["unconverged"] = double(st.pixels - st.skyPixels - st.pixelsConverged);
+  state.counters["within_target"] = within;
 }
 
 void BM_RaysToTarget_Uniform(benchmark::State& state) {
   Fixture* f = Get("scenes/demo.json", 120, 80);
   ReferenceSettings s = DemoSettings(*f);
-  // Uniform sampling at `spp` reaches the target when the adaptive rule, evaluated once at exactly
-  // that count (minimum = cap = spp, so every pixel takes the same samples as a fixed-spp run),
-  // stops every pixel as converged. Its rays are the uniform run's rays.
-  auto allMeet = [&](std::int64_t spp, ReferenceStats* stats) {
+  auto meets = [&](std::int64_t spp, ReferenceStats* stats) {
     ReferenceSettings u = s;
     u.spp = spp;
     u.batchSpp = 64;
-    u.stderrTarget = kTarget;
-    u.minSpp = spp;
-    *stats = ComputeReference(*f->rays, f->hits, f->resolved.camera, u).stats;
-    return stats->pixelsConverged == stats->pixels - stats->skyPixels;
+    const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, u);
+    *stats = r.stats;
+    return FractionWithin(r, f->hits) >= 0.95;
   };
   ReferenceStats st;
   std::int64_t spp = 0;
   for (auto _ : state) {
     std::int64_t lo = 64, hi = 256;
-    while (!allMeet(hi, &st)) lo = hi, hi *= 2;
+    while (!meets(hi, &st)) lo = hi, hi *= 2;
     while (hi - lo > 64) {
       const std::int64_t mid = (lo + hi) / 2 / 64 * 64;
-      if (allMeet(mid, &st)) hi = mid;
+      if (meets(mid, &st)) hi = mid;
       else lo = mid;
     }
-    allMeet(hi, &st);
+    meets(hi, &st);
     spp = hi;
   }
   state.counters["rays"] = double(st.raysTraced);

@@ -32,7 +32,7 @@ struct Outcome {
 // Both sides on one manifest; `spp` reference samples per pixel (fixed, seed 1).
 Outcome RunBoth(const Manifest& manifest, std::int64_t spp, const HbaoSettings* hbaoOverride = nullptr) {
   const ResolvedScene scene = ResolveScene(manifest, std::nullopt);
-  const RayScene rays(scene.scene, manifest.effects);
+  const RayScene rays(scene.scene, manifest.effects, ViewFrameCentre(scene.scene, scene.camera));
   Outcome o;
   PrimaryHits hits;
   o.gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);

@@ -26,7 +26,7 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
   cam.orthoHeight = 4.0;
   cam.width = 48;
   cam.height = 48;
-  const RayScene rays(b.scene, EffectsSpec{});
+  const RayScene rays(b.scene, EffectsSpec{}, ViewFrameCentre(b.scene, cam));
   PrimaryHits hits;
   const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
 

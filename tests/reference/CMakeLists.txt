@@ -6,3 +6,6 @@ ao_add_gtest(reference_convergence_test KIND statistical SOURCES convergence_tes
 ao_add_gtest(reference_adaptive_test KIND statistical SOURCES adaptive_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_invariance_test KIND statistical SOURCES invariance_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_sampling_test KIND unit SOURCES sampling_test.cpp LIBS ao_core)
+ao_add_gtest(reference_definitions_test KIND statistical SOURCES definitions_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_sides_budget_test KIND statistical SOURCES sides_budget_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_big_triangle_test KIND statistical SOURCES big_triangle_test.cpp LIBS ao_reference)

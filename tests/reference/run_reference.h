@@ -21,7 +21,7 @@ struct RefRun {
 
 inline RefRun RunReference(const Scene& scene, const Camera& cam, const ReferenceSettings& s,
                            const EffectsSpec& fx = EffectsSpec{}) {
-  RayScene rs(scene, fx);
+  RayScene rs(scene, fx, ViewFrameCentre(scene, cam));
   RefRun out;
   RenderGBuffer(rs, cam, GBufferOptions{}, &out.hits);
   out.ref = ComputeReference(rs, out.hits, cam, s);

@@ -38,7 +38,7 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (!args->resolution.empty()) res = ParseResolution(args->resolution);
       const ResolvedScene resolved = ResolveScene(ManifestFromArgument(args->scene), res);
       const double tLoad = NowMs();
-      RayScene rays(resolved.scene, resolved.manifest.effects);
+      RayScene rays(resolved.scene, resolved.manifest.effects, ViewFrameCentre(resolved.scene, resolved.camera));
       const double tBuild = NowMs();
       GBufferOptions options;
       options.shadingNormals = args->shadingNormals;

@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ao/core/camera.h"
 #include "ao/core/manifest.h"
 #include "ao/core/scene.h"
 
@@ -36,11 +38,16 @@ struct EffectsUsed {
 // allows). Embree's geometry id of instance i of the ao::Scene is i (RTC instance id for instanced
 // meshes); meshes without triangles are skipped.
 //
-// Frame: Embree works in a local frame, local = (world - FrameOrigin()) * FrameScale(), with the
-// origin at the centre of the world bounds (subtracted in double) and a power-of-two scale that
-// maps the bounds' largest half-extent into (0.5, 1]. A scene far from the origin or at any scale
-// is then represented exactly like the same scene at unit size near the origin (power-of-two
-// scaling is exact in float), which makes the self-intersection offsets scale-invariant.
+// Frame: Embree works in a local frame, local = (world - FrameOrigin()) * FrameScale(), with a
+// power-of-two scale that maps the world bounds' largest half-extent into (0.5, 1] and the origin
+// (subtracted in double) at `frameCentreWorld`, by default the centre of the bounds. A scene far
+// from the origin or at any scale is then represented exactly like the same scene at unit size
+// near the origin (power-of-two scaling is exact in float), which makes the self-intersection
+// offsets scale-invariant. Float resolution falls with the distance from the frame's origin: with
+// the bounds' centre as origin, a view of 1 unit on a floor of 1e6 units sees vertices, hit points
+// and ray origins rounded to ~0.06 units. ViewFrameCentre(scene, camera) puts the origin at the
+// camera instead, where resolution then grows with the distance like a pixel's footprint does:
+// every renderer of a camera's image uses it.
 //
 // Sidedness: front faces are counter-clockwise seen from the front in the mesh's object space
 // (glTF); a mirroring instance transform (negative determinant) keeps the front on the same side of
@@ -57,7 +64,8 @@ class RayScene {
  public:
   // Builds and commits the scene. Throws ao::Error on invalid input (an instance naming a missing
   // mesh, more than 2^31 - 1 triangles, an invalid aoRaySides) or on an Embree device error.
-  RayScene(const Scene& scene, const EffectsSpec& effects);
+  RayScene(const Scene& scene, const EffectsSpec& effects,
+           const std::optional<glm::dvec3>& frameCentreWorld = std::nullopt);
   ~RayScene();
   RayScene(const RayScene&) = delete;
   RayScene& operator=(const RayScene&) = delete;
@@ -78,5 +86,10 @@ class RayScene {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The local frame's centre for rendering `camera`'s image: the eye for perspective cameras; for
+// orthographic ones (whose footprint does not grow with distance) the point of the view axis
+// nearest the centre of the scene's bounds. Finite for any valid camera.
+glm::dvec3 ViewFrameCentre(const Scene& scene, const Camera& camera);
 
 }  // namespace ao
