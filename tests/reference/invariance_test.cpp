@@ -1,5 +1,6 @@
-// Invariance under translation by 1e5 and scaling by 1e-3 and 1e4 (with radius and camera), no
-// self-occlusion acne, and the alpha-masked quad occluding only where its texture is opaque.
+// Invariance under translation by 1e5 and scaling by 1e-3 and 1e4 (with radius and camera), unpaired
+// and paired (same seed), no self-occlusion acne, and the alpha-masked quad occluding only where its
+// texture is opaque.
 #include <cmath>
 #include <cstdio>
 
@@ -80,6 +81,66 @@ TEST(Invariance, TranslationAndScaleChangeNothingBeyondNoise) {
     // Per pixel 4-sigma: with t-distributed errors (7 dof) ~0.5% of pixels exceed it by chance.
     EXPECT_LE(outliers, both / 100) << v.name;
     EXPECT_EQ(acne, 0) << v.name << ": open pixels became occluded (self-intersection)";
+  }
+}
+
+// Paired: the same seed gives every pixel the same sample points (a counter hash of seed, pixel,
+// index), so after an exact similarity transform the AO directions and hits are the same up to float
+// rounding; only rays within rounding of an edge, of the R cut-off or of a silhouette change. The
+// paired per-pixel difference is then far below Monte Carlo noise, while two seeds differ by the
+// whole noise (RMS ~ sqrt(2) x the per-pixel stderr). Bound: paired RMS < 0.1 x independent RMS.
+// If a fraction f of the samples changed outcome, the paired RMS would be ~sqrt(f/spp); the
+// independent RMS of this scene at 128 spp is ~1e-2 (measured below), so the bound ~1e-3 is crossed
+// near f ~ 1e-4: any systematic change (a scale-dependent ray offset, a lost hit, a moved frame) fails
+// it, whereas the unpaired test above only sees changes beyond 4 sigma per pixel.
+TEST(Invariance, PairedSameSeedAgreesFarBelowNoise) {
+  const Camera base = test::LookCamera({0.7, 2.1, 2.9}, {0.1, 0.2, -0.3}, 48, 36, 55.0);
+  ReferenceSettings s;
+  s.definition = PresetHbao(0.8, 0.0);
+  s.spp = 128;
+  s.seed = 31337;
+  const auto ref = test::RunReference(BaseScene(glm::dmat4(1.0)), base, s);
+  ReferenceSettings other = s;
+  other.seed = 31338;
+  const auto indep = test::RunReference(BaseScene(glm::dmat4(1.0)), base, other);
+  // Pixels where the primary hit is the same surface in every run (a silhouette pixel may change
+  // surface with the rounding of the geometry: not an AO difference).
+  auto rmsDiff = [&](const test::RefRun& a, const test::RefRun& b, int* mismatched) {
+    double sq = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < a.hits.hits.size(); ++i) {
+      if (a.hits.hits[i].instance != b.hits.hits[i].instance) {
+        ++*mismatched;
+        continue;
+      }
+      if (a.hits.hits[i].IsSky()) continue;
+      const double d = double(a.ref.image.accessibility.data[i]) - double(b.ref.image.accessibility.data[i]);
+      sq += d * d;
+      ++n;
+    }
+    EXPECT_GT(n, 1000);
+    return std::sqrt(sq / std::max(n, 1));
+  };
+  int none = 0;
+  const double independent = rmsDiff(ref, indep, &none);
+  ASSERT_EQ(none, 0);  // same scene and camera: identical primary hits
+  std::printf("independent seeds: RMS diff %.3e\n", independent);
+  ASSERT_GT(independent, 1e-3);  // the scene has real noise to compare against
+  for (const Variant& v : {Variant{"translated 1e5", {1e5, -1e5, 1e5}, 1.0}, Variant{"scaled 1e-3", {0, 0, 0}, 1e-3},
+                           Variant{"scaled 1e4", {0, 0, 0}, 1e4}}) {
+    const glm::dmat4 xf =
+        glm::translate(glm::dmat4(1.0), v.translation) * glm::scale(glm::dmat4(1.0), glm::dvec3(v.scale));
+    Camera cam = base;
+    cam.cameraToWorld[3] = glm::dvec4(glm::dvec3(xf * cam.cameraToWorld[3]), 1.0);  // rigid: move the eye only
+    ReferenceSettings sv = s;
+    sv.definition.radiusWorld = 0.8 * v.scale;
+    const auto run = test::RunReference(BaseScene(xf), cam, sv);
+    int mismatched = 0;
+    const double paired = rmsDiff(ref, run, &mismatched);
+    std::printf("%-15s paired RMS diff %.3e (%.4f x independent), surface mismatches %d\n", v.name, paired,
+                paired / independent, mismatched);
+    EXPECT_LE(mismatched, 2) << v.name;  // as the unpaired test: silhouette pixels only
+    EXPECT_LT(paired, 0.1 * independent) << v.name;
   }
 }
 

@@ -80,6 +80,28 @@ inline Mesh PlaneY(double height, double half, int n) {
   return m;
 }
 
+// Floor y = 0 (instance 0, double-sided, front +y) under a single-sided ceiling y = height
+// (instance 1, material 0 with doubleSided false) whose front faces down (towards the floor) or up
+// (away from it); both are squares of half-size `half` in x and z, 6 x 6 cells.
+inline Scene ParallelPlanes(double height, bool ceilingFacesDown, double half = 3.0) {
+  Scene s;
+  s.source = ceilingFacesDown ? "test:parallel-down" : "test:parallel-up";
+  Material single;
+  single.doubleSided = false;
+  s.materials.push_back(single);
+  AddMesh(s, PlaneY(0.0, half, 6));
+  Mesh ceiling;
+  if (ceilingFacesDown) {
+    AddQuad(ceiling, {-half, height, -half}, {half, height, -half}, {half, height, half}, {-half, height, half}, 6);
+  } else {
+    ceiling = PlaneY(height, half, 6);
+  }
+  ceiling.name = "ceiling";
+  ceiling.material = 0;
+  AddMesh(s, std::move(ceiling));
+  return s;
+}
+
 // UV sphere, outward counter-clockwise faces, `seg` segments around and `rings` rings.
 inline Mesh Sphere(glm::dvec3 centre, double r, int seg, int rings) {
   Mesh m;
