@@ -115,7 +115,106 @@ Tristate ParseTristate(Section& s, const std::string& key) {
   s.Fail(s.Path(key), "must be \"auto\", \"on\", \"off\", true or false");
 }
 
+// Falloffs compared as the functions they define: linear is power:1.
+bool SameFalloff(Falloff a, Falloff b) {
+  for (Falloff* f : {&a, &b}) {
+    if (f->kind == Falloff::Kind::kLinear) f->kind = Falloff::Kind::kPower, f->power = 1.0;
+    if (f->kind != Falloff::Kind::kPower) f->power = 1.0;
+  }
+  return a.kind == b.kind && a.power == b.power;
+}
+bool SameFalloff(const std::string& a, const std::string& b) {
+  return SameFalloff(Falloff::Parse(a), Falloff::Parse(b));
+}
+
+std::string NumberText(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string("inf"); }
+
 }  // namespace
+
+std::string ManifestDefinitionName(const Manifest& m) {
+  const AoSpec& a = m.ao;
+  if (a.definition) return *a.definition;
+  // The hbao definition takes the HBAO run's falloff, bias and radius (hbao.*, else ao.*), so an
+  // ao key differs from it only where the hbao section sets another value.
+  const HbaoSpec& h = m.hbao;
+  const bool differs = (a.weighting && *a.weighting != "uniform") ||
+                       (a.falloff && h.falloff && !SameFalloff(*a.falloff, *h.falloff)) ||
+                       (a.angleBiasDeg && h.angleBiasDeg && *a.angleBiasDeg != *h.angleBiasDeg) ||
+                       (a.radius && h.radius && *a.radius != *h.radius);
+  return differs ? "custom" : "hbao";
+}
+
+void CheckAoKeys(const Manifest& m, const std::string& name, const std::string& chosenBy) {
+  const AoSpec& a = m.ao;
+  const HbaoSpec& h = m.hbao;
+  const std::string origin = m.path.empty() ? m.model : m.path;
+  if (name != "hbao" && name != "cosine" && name != "mentalray" && name != "custom")
+    throw Error(fmt::format("definition '{}' is not one of hbao, cosine, mentalray, custom", name));
+  const std::string def =
+      chosenBy.empty() ? fmt::format("definition {}", name) : fmt::format("definition {} (from {})", name, chosenBy);
+  auto fail = [&](const char* key, const std::string& value, const std::string& why) {
+    throw Error(fmt::format("{}: ao.{}: {} conflicts with {}, {}", origin, key, value, def, why));
+  };
+  if (!a.definition && chosenBy.empty()) {
+    // Without a definition these two would silently turn hbao into a cone; say which one is meant.
+    if (a.spread)
+      throw Error(fmt::format(
+          "{}: ao.spread: a mentalray parameter, but no ao.definition; set ao.definition to mentalray or custom",
+          origin));
+    if (a.falloffExponent)
+      throw Error(
+          fmt::format("{}: ao.falloff_exponent: a mentalray parameter, but no ao.definition; set ao.definition to "
+                      "mentalray or custom",
+                      origin));
+  }
+  if (name == "custom") {  // honours every ao key; falloff_exponent is power:p, so the two must agree
+    if (a.falloff && a.falloffExponent) {
+      Falloff power;
+      power.kind = Falloff::Kind::kPower;
+      power.power = *a.falloffExponent;
+      if (!SameFalloff(Falloff::Parse(*a.falloff), power))
+        fail("falloff", *a.falloff,
+             fmt::format("where ao.falloff_exponent = {} means power:{}; give one of them", NumberText(power.power),
+                         NumberText(power.power)));
+    }
+    return;
+  }
+  const std::string weighting = name == "hbao" ? "uniform" : "cosine";
+  if (a.weighting && *a.weighting != weighting)
+    fail("weighting", *a.weighting, fmt::format("which is {}; remove the key or use definition custom", weighting));
+  if (name != "mentalray") {
+    const std::string why =
+        "which has no such parameter (mentalray and custom have); remove the key or use definition custom";
+    if (a.spread) fail("spread", NumberText(*a.spread), why);
+    if (a.falloffExponent) fail("falloff_exponent", NumberText(*a.falloffExponent), why);
+  }
+  if (name == "hbao") {
+    // hbao uses the HBAO run's falloff, bias and radius: an ao value may only repeat hbao.*'s.
+    const std::string why = "which uses the HBAO run's {} (hbao.{} = {}); remove one of them or use definition custom";
+    if (a.falloff && h.falloff && !SameFalloff(*a.falloff, *h.falloff))
+      fail("falloff", *a.falloff, fmt::format(fmt::runtime(why), "falloff", "falloff", *h.falloff));
+    if (a.angleBiasDeg && h.angleBiasDeg && *a.angleBiasDeg != *h.angleBiasDeg)
+      fail("angle_bias_deg", NumberText(*a.angleBiasDeg),
+           fmt::format(fmt::runtime(why), "angle bias", "angle_bias_deg", NumberText(*h.angleBiasDeg)));
+    if (a.radius && h.radius && *a.radius != *h.radius)
+      fail("radius", NumberText(*a.radius), fmt::format(fmt::runtime(why), "radius", "radius", NumberText(*h.radius)));
+    return;
+  }
+  // cosine and mentalray: a fixed falloff and no bias.
+  Falloff fixed;
+  std::string falloffWhy = "which has no falloff; set hbao.falloff for HBAO's, or use definition custom";
+  if (name == "mentalray") {
+    fixed.kind = Falloff::Kind::kPower;
+    fixed.power = a.falloffExponent.value_or(kMentalRayDefaultFalloffExponent);
+    falloffWhy =
+        fmt::format("whose falloff is power:p with p = ao.falloff_exponent ({}); set that, or use definition custom",
+                    NumberText(fixed.power));
+  }
+  if (a.falloff && !SameFalloff(Falloff::Parse(*a.falloff), fixed)) fail("falloff", *a.falloff, falloffWhy);
+  if (a.angleBiasDeg && *a.angleBiasDeg != 0.0)
+    fail("angle_bias_deg", NumberText(*a.angleBiasDeg),
+         "which has no angle bias; set hbao.angle_bias_deg for HBAO's, or use definition custom");
+}
 
 Manifest ParseManifest(const json& root, const std::string& origin, const std::string& baseDir) {
   Manifest m;
@@ -235,6 +334,7 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
     s.Finish();
   }
   top.Finish();
+  CheckAoKeys(m, ManifestDefinitionName(m), "");
   return m;
 }
 

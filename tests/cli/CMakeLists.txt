@@ -10,3 +10,5 @@ foreach(t cli_usage_test cli_bad_input_test cli_pipeline_test)
 endforeach()
 ao_add_gtest(cli_determinism_test KIND determinism SOURCES cli_determinism_test.cpp LIBS ao_cli_test_support ao_core)
 add_dependencies(cli_determinism_test aoval)
+# Manifest -> settings resolution (tools/aoval/settings.h), linked directly: no process started.
+ao_add_gtest(settings_test KIND unit SOURCES settings_test.cpp LIBS aoval_settings ao_core)

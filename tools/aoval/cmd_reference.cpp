@@ -26,7 +26,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 struct ReferenceArgs {
-  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler;
+  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler, falloffQuery;
   double angleBiasDeg = 0.0, spread = 0.8, falloffExponent = 1.0, stderrTarget = 0.0, timeBudgetS = 0.0;
   std::int64_t spp = 1024, minSpp = 0;
   std::uint64_t seed = 1;
@@ -50,7 +50,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto* oOut = sub->add_option("--out", a->out, "Output EXR (Y = accessibility, stderr, spp)");
   sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
   auto* oDef = sub->add_option("--definition", a->definition,
-                               "hbao | cosine | mentalray | custom (default: manifest ao.definition, else hbao)");
+                               "hbao | cosine | mentalray | custom (default: the manifest's definition, else hbao)");
   auto* oRadius = sub->add_option("--radius", a->radius, "AO radius R in world units, or inf (default: manifest, else the scene's)");
   auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (overrides the definition)");
   auto* oWeighting = sub->add_option("--weighting", a->weighting, "uniform | cosine (overrides the definition)");
@@ -66,6 +66,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--batch", a->batch, "Samples per pixel per adaptive round, a multiple of --replicates (default 64)");
   sub->add_option("--min-spp", a->minSpp, "Adaptive minimum samples per pixel (default: derived from the target)");
   sub->add_option("--sampler", a->sampler, "owen-sobol | independent (default owen-sobol)");
+  sub->add_option("--falloff-query", a->falloffQuery,
+                  "intersect (the falloff of the hit distance, default) | occlusion (a random distance per ray)");
   sub->add_option("--debug-pixel", a->debugPixel, "x,y: recompute one pixel and print its estimate and error");
   sub->callback([a, &global, &run, oOut, oDef, oRadius, oFalloff, oWeighting, oBias, oNormals, oSpread, oExp, oSpp,
                  oTarget, oBudget, oSeed] {
@@ -83,11 +85,16 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
 
       // Definition: the named preset for this manifest (settings.h, shared with aoval run and
       // aoval sweep), then explicit options.
-      const std::string defName = oDef->count() ? a->definition : m.ao.definition.value_or("hbao");
+      // --definition replaces ao.definition; the other ao keys must still suit it (CheckAoKeys).
+      const std::string defName = oDef->count() ? a->definition : ManifestDefinitionName(m);
+      if ((oSpread->count() || oExp->count()) && defName != "mentalray" && defName != "custom")
+        throw Error(fmt::format(
+            "reference: --spread and --falloff-exponent apply to definitions mentalray and custom, not {}", defName));
       Manifest withOptions = m;
       if (oSpread->count()) withOptions.ao.spread = a->spread;
       if (oExp->count()) withOptions.ao.falloffExponent = a->falloffExponent;
-      AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld);
+      AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld,
+                                                oDef->count() ? "--definition" : "");
       if (oRadius->count()) def.radiusWorld = ParseRadiusText(a->radius, "--radius");
       bool overridden = false;
       if (oFalloff->count()) def.falloff = Falloff::Parse(a->falloff), overridden = true;
@@ -105,13 +112,17 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       s.replicates = a->replicates;
       s.batchSpp = a->batch;
       s.minSpp = a->minSpp;
+      if (a->falloffQuery == "intersect") s.falloffQuery = FalloffQuery::kIntersect;
+      else if (a->falloffQuery == "occlusion") s.falloffQuery = FalloffQuery::kOcclusion;
+      else if (!a->falloffQuery.empty())
+        throw Error(fmt::format("--falloff-query '{}' is not one of occlusion, intersect", a->falloffQuery));
       if (a->sampler == "independent") s.sampler = SamplerKind::kIndependent;
       else if (!a->sampler.empty() && a->sampler != "owen-sobol")
         throw Error(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
       s.Validate();
 
       const double tLoad = NowMs();
-      RayScene rays(resolved.scene, m.effects);
+      RayScene rays(resolved.scene, m.effects, ViewFrameCentre(resolved.scene, resolved.camera));
       EffectsUsed effects = rays.Effects();
       effects.shadingNormals = def.normals == NormalSource::kShading;
       const double tBuild = NowMs();
@@ -134,8 +145,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                          {"replicates", s.replicates},
                          {"batch_spp", s.batchSpp},
                          {"min_spp", s.EffectiveMinSpp()},
+                         {"floor_spp", s.FloorSpp()},
+                         {"falloff_query", s.falloffQuery == FalloffQuery::kOcclusion ? "occlusion" : "intersect"},
                          {"sampler", s.sampler == SamplerKind::kOwenSobol ? "owen-sobol" : "independent"},
-                         {"stopping", "99% upper confidence bound of the replicate standard error <= target"}};
+                         {"stopping", "pilot until the 90% upper confidence bound of its standard error <= sqrt(2) target, "
+                                      "then as many samples on fresh scrambles; estimate from both, error bar "
+                                      "from the fresh ones"}};
 
       if (!a->debugPixel.empty()) {
         const auto [x, y] = ParsePixel(a->debugPixel);
@@ -202,6 +217,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                         {"pixels", st.pixels},
                         {"sky_pixels", st.skyPixels},
                         {"pixels_converged", st.pixelsConverged},
+                        {"pilot_samples", st.pilotSamples},
                         {"mean_stderr", st.meanStderr},
                         {"max_stderr", st.maxStderr},
                         {"mean_accessibility", meanA},

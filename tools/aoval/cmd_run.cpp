@@ -105,11 +105,16 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       HbaoSettings hs = HbaoSettingsFromManifest(m, scene.defaultRadiusWorld);
       hs.Validate();
       SelectSimdTarget(a->simd);
+      // The hbao and cosine definitions always; the manifest's own definition too when it is
+      // another (custom, mentalray), so none of its ao keys is dropped.
+      const std::string ownName = ManifestDefinitionName(m);
       std::vector<RefRun> refs(2);
       refs[0].name = "hbao";
       refs[1].name = "cosine";
+      if (ownName != "hbao" && ownName != "cosine") refs.emplace_back().name = ownName;
       for (RefRun& r : refs) {
-        r.definition = DefinitionFromManifest(m, r.name, scene.defaultRadiusWorld);
+        r.definition = r.name == ownName ? DefinitionFromManifest(m, r.name, scene.defaultRadiusWorld)
+                                         : PresetFromManifest(m, r.name, scene.defaultRadiusWorld);
         r.settings = ReferenceSettingsFromManifest(m, r.definition);
         r.settings.Validate();
       }
@@ -150,7 +155,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
 
       // 1. Primary visibility.
       const double tLoad = NowMs();
-      const RayScene rays(scene.scene, m.effects);
+      const RayScene rays(scene.scene, m.effects, ViewFrameCentre(scene.scene, scene.camera));
       EffectsUsed effects = rays.Effects();
       const bool shading = std::any_of(refs.begin(), refs.end(), [](const RefRun& r) {
         return r.definition.normals == NormalSource::kShading;
@@ -231,11 +236,14 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         const AoImage* test;
         const AoImage* ref;
       };
-      const std::vector<Pair> pairs = {
+      std::vector<Pair> pairs = {
           {"hbao-vs-reference_hbao", "hbao", "reference_hbao", &hbImage, &refs[0].result.image},
           {"hbao-vs-reference_cosine", "hbao", "reference_cosine", &hbImage, &refs[1].result.image},
           {"reference_cosine-vs-reference_hbao", "reference_cosine", "reference_hbao", &refs[1].result.image,
            &refs[0].result.image}};
+      if (refs.size() > 2)
+        pairs.push_back(
+            {"hbao-vs-reference_" + ownName, "hbao", "reference_" + ownName, &hbImage, &refs[2].result.image});
       const std::string sceneName = !m.path.empty() && m.path.rfind("builtin:", 0) != 0
                                         ? fs::path(m.path).stem().string()
                                         : (!m.builtinName.empty() ? m.builtinName : fs::path(m.model).stem().string());
@@ -268,6 +276,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                            {"reference_cosine", refs[1].timeMs},
                            {"hbao_total_median", report::MedianAndSpread(times.total).first},
                            {"total", NowMs() - t0}};
+      if (refs.size() > 2) rec["timings_ms"]["reference_" + ownName] = refs[2].timeMs;
       WriteJson(file(report::kRunRecordFile), rec);
 
       // 5. Report.

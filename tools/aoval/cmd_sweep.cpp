@@ -59,7 +59,7 @@ int RunSweep(const SweepOptions& o) {
   std::optional<std::array<int, 2>> res;
   if (!c.resolution.empty()) res = std::array<int, 2>{c.resolution[0], c.resolution[1]};
   const ResolvedScene scene = ResolveScene(ManifestFromArgument(c.scene), res);
-  const RayScene rays(scene.scene, scene.manifest.effects);
+  const RayScene rays(scene.scene, scene.manifest.effects, ViewFrameCentre(scene.scene, scene.camera));
   PrimaryHits hits;
   const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);
   // Grid values override the scene's own settings, which come from its manifest as in `aoval run`.
@@ -74,7 +74,9 @@ int RunSweep(const SweepOptions& o) {
     if (p.index % shardCount != shardIndex) continue;
     const double radius = p.radius > 0 ? p.radius : defaultRadius;
     const double biasRad = p.angleBiasDeg * kDegToRad;
-    AoDefinition def = DefinitionFromManifest(scene.manifest, c.definition, scene.defaultRadiusWorld);
+    // The config's preset (hbao or cosine), as `aoval run` computes them: the ao keys shaping the
+    // manifest's own definition are honoured by `aoval run` and `aoval reference`, not here.
+    AoDefinition def = PresetFromManifest(scene.manifest, c.definition, scene.defaultRadiusWorld);
     def.radiusWorld = radius;
     if (c.definition == "hbao") def.angleBiasRad = biasRad;
     const std::string key = report::NoiseFloorKey(radius, p.angleBiasDeg);

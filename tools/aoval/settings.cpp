@@ -44,7 +44,7 @@ HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadi
   return s;
 }
 
-AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius) {
+AoDefinition PresetFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius) {
   const double aoRadius = m.ao.radius.value_or(sceneDefaultRadius);
   AoDefinition d;
   if (name == "hbao") {
@@ -53,16 +53,33 @@ AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, 
     d.falloff = h.falloff;
   } else if (name == "cosine") {
     d = PresetCosine(aoRadius);
+  } else {
+    throw Error(fmt::format("preset '{}' is not one of hbao, cosine", name));
+  }
+  if (m.ao.normals) d.normals = ParseNormalSource(*m.ao.normals);
+  d.Validate();
+  return d;
+}
+
+AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius,
+                                    const std::string& chosenBy) {
+  CheckAoKeys(m, name, chosenBy);  // every ao key below is honoured or refused there
+  const double aoRadius = m.ao.radius.value_or(sceneDefaultRadius);
+  AoDefinition d;
+  if (name == "hbao" || name == "cosine") {
+    return PresetFromManifest(m, name, sceneDefaultRadius);
   } else if (name == "mentalray") {
-    // mib_amb_occlusion's default spread is 0.8; a falloff exponent of 1 is its linear falloff.
-    d = PresetMentalRay(aoRadius, m.ao.spread.value_or(0.8), m.ao.falloffExponent.value_or(1.0));
-  } else if (name == "custom") {
-    d.radiusWorld = aoRadius;
+    d = PresetMentalRay(aoRadius, m.ao.spread.value_or(kMentalRayDefaultSpread),
+                        m.ao.falloffExponent.value_or(kMentalRayDefaultFalloffExponent));
+  } else {
+    // custom: the hbao definition's values (the default definition) for every unset key.
+    d = PresetFromManifest(m, "hbao", sceneDefaultRadius);
+    if (m.ao.radius) d.radiusWorld = *m.ao.radius;
     if (m.ao.weighting) d.weighting = ParseWeighting(*m.ao.weighting);
     if (m.ao.falloff) d.falloff = Falloff::Parse(*m.ao.falloff);
+    if (m.ao.falloffExponent) d.falloff.kind = Falloff::Kind::kPower, d.falloff.power = *m.ao.falloffExponent;
     if (m.ao.angleBiasDeg) d.angleBiasRad = *m.ao.angleBiasDeg * kDeg;
-  } else {
-    throw Error(fmt::format("definition '{}' is not one of hbao, cosine, mentalray, custom", name));
+    if (m.ao.spread) d.coneHalfAngleRad = *m.ao.spread * 0.5 * kPi;  // as mentalray's spread
   }
   if (m.ao.normals) d.normals = ParseNormalSource(*m.ao.normals);
   d.Validate();

@@ -23,15 +23,25 @@ double HbaoAngleBiasRad(const Manifest& m);
 // Every HBAO setting the manifest gives, on top of HbaoSettings' defaults.
 HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius);
 
-// The named definition (DESIGN.md §1) for this manifest:
+// The named definition (DESIGN.md §1) for this manifest. Every ao key is honoured or refused
+// (CheckAoKeys in ao/core/manifest.h; the README's "AO definitions" has the table):
 //   hbao:      uniform weighting with the HBAO run's radius, falloff and angle bias, so that the
-//              comparison isolates the screen-space approximation error;
+//              comparison isolates the screen-space approximation error; ao.weighting may only
+//              say uniform, ao.falloff/angle_bias_deg/radius only repeat hbao.* when both are set;
 //   cosine:    cosine weighting, no falloff, no bias, ao.radius (else the scene's default);
 //   mentalray: cosine within the cone of ao.spread (default 0.8), falloff power ao.falloff_exponent
 //              (default 1), ao.radius;
-//   custom:    ao.weighting, ao.falloff, ao.angle_bias_deg, ao.radius.
-// ao.normals applies to all. Throws ao::Error for an unknown name.
-AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius);
+//   custom:    the hbao definition's values, replaced by every ao key given (weighting, falloff,
+//              angle_bias_deg, radius, spread as mentalray's cone, falloff_exponent as power:p).
+// ao.normals applies to all. `chosenBy` names where `name` came from when not from the manifest
+// ("--definition", a sweep config), for the messages. Throws ao::Error for an unknown name or a
+// key the definition cannot honour.
+AoDefinition DefinitionFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius,
+                                    const std::string& chosenBy = "");
+// A comparison preset, "hbao" or "cosine", beside the manifest's own definition (as `aoval run`
+// computes both): only ao.radius, ao.normals and, for hbao, the HBAO run's settings apply; the
+// ao keys shaping the manifest's own definition are honoured by that one, not by the preset.
+AoDefinition PresetFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius);
 
 // The reference section on top of ReferenceSettings' defaults, for definition `def`.
 ReferenceSettings ReferenceSettingsFromManifest(const Manifest& m, const AoDefinition& def);

@@ -46,6 +46,9 @@ AoDefinition PresetCosine(double radiusWorld);
 // mentalray: mib_amb_occlusion with `spread` in (0,1] (cone half-angle spread*pi/2, cosine
 // weighted within the cone) and falloff exponent p (W = 1 - s^p).
 AoDefinition PresetMentalRay(double radiusWorld, double spread, double falloffExponent);
+// mib_amb_occlusion's defaults: spread 0.8; falloff exponent 1 (its linear falloff).
+constexpr double kMentalRayDefaultSpread = 0.8;
+constexpr double kMentalRayDefaultFalloffExponent = 1.0;
 
 Weighting ParseWeighting(const std::string& text);      // "uniform" | "cosine"
 NormalSource ParseNormalSource(const std::string& text);  // "geometric" | "shading"

@@ -23,8 +23,8 @@ struct AoSpec {
   std::optional<std::string> weighting;   // "uniform" | "cosine"
   std::optional<double> angleBiasDeg;     // [0, 90)
   std::optional<std::string> normals;     // "geometric" | "shading"
-  std::optional<double> spread;           // mentalray only, (0, 1]
-  std::optional<double> falloffExponent;  // mentalray only, > 0
+  std::optional<double> spread;           // mentalray and custom, (0, 1]
+  std::optional<double> falloffExponent;  // mentalray and custom, > 0
 };
 
 // "reference" section.
@@ -83,6 +83,20 @@ struct Manifest {
   HbaoSpec hbao;
   EffectsSpec effects;
 };
+
+// The manifest's AO definition (README, "AO definitions"): ao.definition when given. Without it,
+// "custom" when ao.weighting, ao.falloff, ao.angle_bias_deg or ao.radius differs from what the
+// hbao definition uses (custom takes hbao's values for its unset keys), else "hbao" (the same
+// result, so it keeps hbao's name).
+std::string ManifestDefinitionName(const Manifest& m);
+
+// No "ao" key is silently dropped: throws ao::Error naming the manifest and the first ao key that
+// definition `name` can neither honour nor agrees with (e.g. ao.weighting cosine under hbao,
+// ao.falloff under cosine, ao.radius != hbao.radius under hbao). `chosenBy` says where `name`
+// came from ("" = the manifest itself; else e.g. "--definition"), for the message.
+// ParseManifest runs it with the manifest's own definition, so every command refuses a manifest
+// whose ao section contradicts itself; commands that pick another definition run it again.
+void CheckAoKeys(const Manifest& m, const std::string& name, const std::string& chosenBy);
 
 // Parses a manifest file; relative model paths resolve against its folder.
 Manifest LoadManifest(const std::string& path);
