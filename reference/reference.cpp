@@ -107,6 +107,54 @@ inline std::uint32_t PaddedDim2(std::uint32_t reversedIndex, std::uint32_t shuff
   return OwenSobolDim0(Reverse(LaineKarrasPermutation(reversedIndex, shuffleSeed)), dimSeed);
 }
 
+// The block loops below are compiled for AVX-512, AVX2 and the baseline (SSE2) and picked at run
+// time (GCC function multiversioning): 16 lanes instead of 4 for the scrambles and the direction
+// maths. The results are bit-identical on every version: integer operations, and float ones
+// without contraction (-ffp-contract=off) or reassociation, with IEEE square roots.
+#define AO_SAMPLE_CLONES [[gnu::target_clones("avx512f", "avx2", "default")]]
+
+// Owen-scrambled Sobol dimensions 0 (c) and 1 (a) of samples jb .. jb + m of one sequence, and the
+// padded dimension 2 (g) when `dim2`: OwenSobolSample's operations, as loops over the block.
+AO_SAMPLE_CLONES void OwenSobolBlock(std::uint32_t jb, int m, std::uint32_t seed, std::uint32_t seed0,
+                                     std::uint32_t seed1, std::uint32_t seed2, std::uint32_t seed3, bool dim2,
+                                     const SobolDim1Table& table, std::uint32_t* a, std::uint32_t* c,
+                                     std::uint32_t* g) {
+  // y = LK(rev(j)) is the bit-reversed shuffled index: idx = rev(y) (Burley 2020, listing 5).
+  for (int e = 0; e < m; ++e) {
+    const std::uint32_t y = LaineKarrasPermutation(Reverse(jb + std::uint32_t(e)), seed);
+    a[e] = y;
+    c[e] = Reverse(LaineKarrasPermutation(Reverse(y), seed0));  // OwenSobolDim0(idx, seed0)
+  }
+  for (int e = 0; e < m; ++e) a[e] = table.Apply(a[e]);  // rev(Sobol_1(idx)), table lookups
+  for (int e = 0; e < m; ++e) a[e] = Reverse(LaineKarrasPermutation(a[e], seed1));
+  if (dim2)
+    for (int e = 0; e < m; ++e) g[e] = PaddedDim2(Reverse(jb + std::uint32_t(e)), seed2, seed3);
+}
+
+// Cone sampling for block entries [0, m): cos(theta) from the fixed-point dimension 0 in c
+// (uniform in solid angle: cos(theta) uniform in [cos alpha, 1], k = 1 - cos alpha; cosine-weighted
+// (Malley): sin^2(theta) uniform in [0, sin^2 alpha], k = sin^2 alpha), then sin(theta) and the
+// direction in the frame f = (t, b, n) (9 floats) with phi from dimension 1 in a.
+AO_SAMPLE_CLONES void DirectionBlock(const std::uint32_t* c, const std::uint32_t* a, int m, bool uniform, float k,
+                                     const float* f, float* cosTh, float* ox, float* oy, float* oz) {
+  if (uniform) {
+    for (int e = 0; e < m; ++e) cosTh[e] = 1.0f - ToUnitFloat(c[e]) * k;
+  } else {
+    for (int e = 0; e < m; ++e) cosTh[e] = std::sqrt(std::max(0.0f, 1.0f - ToUnitFloat(c[e]) * k));
+  }
+  const float tx = f[0], ty = f[1], tz = f[2], bx = f[3], by = f[4], bz = f[5], nx = f[6], ny = f[7], nz = f[8];
+  for (int e = 0; e < m; ++e) {
+    const float cosTheta = cosTh[e];
+    const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+    float sinPhi, cosPhi;
+    SinCosTurns(ToUnitFloat(a[e]), sinPhi, cosPhi);
+    const float p = sinTheta * cosPhi, q = sinTheta * sinPhi;
+    ox[e] = p * tx + q * bx + cosTheta * nx;
+    oy[e] = p * ty + q * by + cosTheta * ny;
+    oz[e] = p * tz + q * bz + cosTheta * nz;
+  }
+}
+
 class Sampler {
  public:
   Sampler(const RayScene::Impl& impl, const ReferenceSettings& s) : impl_(impl), s_(s) {
@@ -131,31 +179,11 @@ class Sampler {
     sinBiasF_ = float(sinBias_);
   }
 
-  // Cone sampling for block entries [0, m): cos(theta) from the fixed-point dimension 0 in c,
-  // then sin(theta) and the direction in the frame (tf, bf, nf) with phi from dimension 1 in a,
-  // whether or not the angle bias will drop the sample.
+  // Cone sampling for block entries [0, m) (DirectionBlock) in the frame (tf, bf, nf).
   void Directions(const std::uint32_t* c, const std::uint32_t* a, int m, const glm::vec3& tf, const glm::vec3& bf,
                   const glm::vec3& nf, float* cosTh, float* ox, float* oy, float* oz) const {
-    // Uniform in solid angle over the cone: cos(theta) uniform in [cos alpha, 1]; cosine-
-    // weighted (Malley): sin^2(theta) uniform in [0, sin^2 alpha].
-    if (uniform_) {
-      const float k = oneMinusCosCone_;
-      for (int e = 0; e < m; ++e) cosTh[e] = 1.0f - ToUnitFloat(c[e]) * k;
-    } else {
-      const float k = sin2ConeF_;
-      for (int e = 0; e < m; ++e) cosTh[e] = std::sqrt(std::max(0.0f, 1.0f - ToUnitFloat(c[e]) * k));
-    }
-    const float tx = tf.x, ty = tf.y, tz = tf.z, bx = bf.x, by = bf.y, bz = bf.z, nx = nf.x, ny = nf.y, nz = nf.z;
-    for (int e = 0; e < m; ++e) {
-      const float cosTheta = cosTh[e];
-      const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
-      float sinPhi, cosPhi;
-      SinCosTurns(ToUnitFloat(a[e]), sinPhi, cosPhi);
-      const float p = sinTheta * cosPhi, q = sinTheta * sinPhi;
-      ox[e] = p * tx + q * bx + cosTheta * nx;
-      oy[e] = p * ty + q * by + cosTheta * ny;
-      oz[e] = p * tz + q * bz + cosTheta * nz;
-    }
+    const float frame[9] = {tf.x, tf.y, tf.z, bf.x, bf.y, bf.z, nf.x, nf.y, nf.z};
+    DirectionBlock(c, a, m, uniform_, uniform_ ? oneMinusCosCone_ : sin2ConeF_, frame, cosTh, ox, oy, oz);
   }
 
   // Random far distance of the falloff as an occlusion query: with S = W^-1(u) for u uniform,
@@ -211,17 +239,8 @@ class Sampler {
       for (std::int64_t j0 = first; j0 < first + count; j0 += kBlock) {
         const int m = int(std::min<std::int64_t>(kBlock, first + count - j0));
         if (s_.sampler == SamplerKind::kOwenSobol) {
-          // y = LK(rev(j)) is the bit-reversed shuffled index: idx = rev(y) (Burley 2020, listing 5).
-          const auto jb = std::uint32_t(j0);  // j < 2^31 (ReferenceSettings::Validate)
-          for (int e = 0; e < m; ++e) {
-            const std::uint32_t y = LaineKarrasPermutation(Reverse(jb + std::uint32_t(e)), seed);
-            a[e] = y;
-            c[e] = Reverse(LaineKarrasPermutation(Reverse(y), seed0));  // OwenSobolDim0(idx, seed0)
-          }
-          for (int e = 0; e < m; ++e) a[e] = table.Apply(a[e]);  // rev(Sobol_1(idx)), scalar lookups
-          for (int e = 0; e < m; ++e) a[e] = Reverse(LaineKarrasPermutation(a[e], seed1));
-          if (randomDistance_)
-            for (int e = 0; e < m; ++e) g[e] = PaddedDim2(Reverse(jb + std::uint32_t(e)), seed2, seed3);
+          // j < 2^31 (ReferenceSettings::Validate)
+          OwenSobolBlock(std::uint32_t(j0), m, seed, seed0, seed1, seed2, seed3, randomDistance_, table, a, c, g);
         } else {
           for (int e = 0; e < m; ++e) {
             c[e] = std::uint32_t(HashTuple(seed, std::uint64_t(j0 + e), 0));
@@ -355,13 +374,13 @@ std::int64_t RoundUp(std::int64_t v, std::int64_t m) { return (v + m - 1) / m * 
 //    (exactly so for normal replicate means), so it still adds its samples to the estimate; the
 //    bias that data-dependent stopping can give it is measured by the statistical tests
 //    (adaptive_test.cpp: below 0.1 T).
-// c_K = sqrt(chi2_{K-1}(0.10) / (K - 1)): the pilot stops where the one-sided 90% upper confidence
+// c_K = sqrt(chi2_{K-1}(0.05) / (K - 1)): the pilot stops where the one-sided 95% upper confidence
 // bound of its true standard error is <= sqrt(2) T, so the two stages' mean (twice the samples)
-// meets the target in ~90% of pixels (the pilot's first-passage selection lowers this a little;
-// the tests measure it). c_8 = 0.636.
+// meets the target in ~95% of pixels (the pilot's first-passage selection lowers this a little;
+// the tests measure it). sqrt(2) c_8 = 0.787.
 double PilotStopFactor(int k) {
   const double nu = k - 1;
-  return std::sqrt(2.0 * ChiSquareQuantile(nu, 0.10) / nu);
+  return std::sqrt(2.0 * ChiSquareQuantile(nu, 0.05) / nu);
 }
 
 // Shared by the image and the single-pixel path so both give identical values.
@@ -542,6 +561,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     sppSum += double(n);
     st.maxStderr = std::max(st.maxStderr, e.stdError);
     if (state[i].converged) ++st.pixelsConverged;
+    if (settings.stderrTarget > 0.0 && e.stdError <= settings.stderrTarget) ++st.pixelsWithinTarget;
   }
   const std::int64_t lit = st.pixels - st.skyPixels;
   if (lit > 0) {

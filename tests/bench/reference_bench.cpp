@@ -50,6 +50,7 @@ Fixture* Get(const std::string& manifest, int w, int h) {
     const double radius = m.ao.radius.value_or(f->resolved.defaultRadiusWorld);
     f->settings[kCosine].definition = PresetCosine(radius);
     f->settings[kHbaoOcclusion].definition = PresetHbao(radius, 0.0);
+    f->settings[kHbaoOcclusion].falloffQuery = FalloffQuery::kOcclusion;
     f->settings[kHbaoIntersect].definition = PresetHbao(radius, 0.0);
     f->settings[kHbaoIntersect].falloffQuery = FalloffQuery::kIntersect;
     for (int q = 0; q < 3; ++q) {
@@ -66,6 +67,12 @@ Fixture* Get(const std::string& manifest, int w, int h) {
   return out;
 }
 
+double LitPixels(const Fixture& f) {
+  double lit = 0.0;
+  for (const PrimaryHit& h : f.hits.hits) lit += !h.IsSky();
+  return lit;
+}
+
 void BM_Reference(benchmark::State& state, const char* manifest, Query q) {
   Fixture* f = Get(manifest, 160, 120);
   if (f == nullptr) {
@@ -73,11 +80,19 @@ void BM_Reference(benchmark::State& state, const char* manifest, Query q) {
     return;
   }
   std::int64_t rays = 0;
+  double occluded = 0.0;
   for (auto _ : state) {
     const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, f->settings[q]);
     rays += r.stats.raysTraced;
+    occluded = 0.0;
+    for (std::size_t i = 0; i < f->hits.hits.size(); ++i)
+      if (!f->hits.hits[i].IsSky()) occluded += 1.0 - r.image.accessibility.data[i];
     benchmark::DoNotOptimize(r.image.accessibility.data.data());
   }
+  // Occluded fraction of the samples (every pixel takes the same count): with BM_Raw's hit
+  // fraction on the same rays, the difference is the hits on a ray's own triangle that the
+  // reference rejects (cosine and occlusion sets; with a falloff the intersect value is W, not 0/1).
+  state.counters["occluded_fraction"] = occluded / LitPixels(*f);
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_iter"] = double(rays) / double(state.iterations());
 }
@@ -90,11 +105,12 @@ void BM_Raw(benchmark::State& state, const char* manifest, Query q) {
   }
   const std::int64_t n = f->raw[q].Count();
   const RawQuery kind = q == kHbaoIntersect ? RawQuery::kIntersection : RawQuery::kOcclusion;
-  std::int64_t rays = 0;
+  std::int64_t rays = 0, hits = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(TraceRaw(*f->rays, f->raw[q], kind));
+    hits = TraceRaw(*f->rays, f->raw[q], kind);
     rays += n;
   }
+  state.counters["hit_fraction"] = double(hits) / double(n);
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_iter"] = double(n);
 }
@@ -114,10 +130,10 @@ void BM_Raw(benchmark::State& state, const char* manifest, Query q) {
 AO_REF_BENCH(sponza, "scenes/sponza.json");
 AO_REF_BENCH(bunny, "scenes/bunny.json");
 
-// Rays to reach stderr 0.005 on builtin:demo (its manifest's hbao definition), 120x80 pixels, on
-// >= 95% of pixels (the figure README's time-to-truth uses). Adaptive: the two-stage rule of
-// reference.cpp, pilots included. Uniform: the smallest spp on the 64-sample grid at which >= 95%
-// of pixels have a standard error <= target (doubling, then bisection). Both counts are
+// Rays to reach stderr 0.005 on builtin:demo (its manifest's hbao definition), 120x80 pixels.
+// Adaptive: the two-stage rule of reference.cpp, pilots included; it reports the fraction of
+// pixels whose standard error met the target. Uniform: the smallest spp on the 64-sample grid at
+// which the same fraction of pixels meets it (doubling, then bisection). Both counts are
 // deterministic; time is reported too.
 constexpr double kTarget = 0.005;
 ReferenceSettings DemoSettings(const Fixture& f) {
@@ -139,18 +155,25 @@ double FractionWithin(const ReferenceResult& r, const PrimaryHits& hits) {
   return lit > 0 ? double(within) / double(lit) : 1.0;
 }
 
-void BM_RaysToTarget_Adaptive(benchmark::State& state) {
-  Fixture* f = Get("scenes/demo.json", 120, 80);
-  ReferenceSettings s = DemoSettings(*f);
+double AdaptiveWithin(const Fixture& f, const ReferenceSettings& s, ReferenceStats* stats) {
+  const ReferenceResult r = ComputeReference(*f.rays, f.hits, f.resolved.camera, s);
+  if (stats != nullptr) *stats = r.stats;
+  return FractionWithin(r, f.hits);
+}
+
+ReferenceSettings AdaptiveSettings(const Fixture& f) {
+  ReferenceSettings s = DemoSettings(f);
   s.stderrTarget = kTarget;
   s.spp = 1 << 16;
+  return s;
+}
+
+void BM_RaysToTarget_Adaptive(benchmark::State& state) {
+  Fixture* f = Get("scenes/demo.json", 120, 80);
+  const ReferenceSettings s = AdaptiveSettings(*f);
   ReferenceStats st;
   double within = 0.0;
-  for (auto _ : state) {
-    const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, s);
-    st = r.stats;
-    within = FractionWithin(r, f->hits);
-  }
+  for (auto _ : state) within = AdaptiveWithin(*f, s, &st);
   state.counters["rays"] = double(st.raysTraced);
   state.counters["samples"] = double(st.samples);
   state.counters["pilot_samples"] = double(st.pilotSamples);
@@ -161,13 +184,14 @@ void BM_RaysToTarget_Adaptive(benchmark::State& state) {
 void BM_RaysToTarget_Uniform(benchmark::State& state) {
   Fixture* f = Get("scenes/demo.json", 120, 80);
   ReferenceSettings s = DemoSettings(*f);
+  const double goal = AdaptiveWithin(*f, AdaptiveSettings(*f), nullptr);
   auto meets = [&](std::int64_t spp, ReferenceStats* stats) {
     ReferenceSettings u = s;
     u.spp = spp;
     u.batchSpp = 64;
     const ReferenceResult r = ComputeReference(*f->rays, f->hits, f->resolved.camera, u);
     *stats = r.stats;
-    return FractionWithin(r, f->hits) >= 0.95;
+    return FractionWithin(r, f->hits) >= goal;
   };
   ReferenceStats st;
   std::int64_t spp = 0;
@@ -185,6 +209,7 @@ void BM_RaysToTarget_Uniform(benchmark::State& state) {
   state.counters["rays"] = double(st.raysTraced);
   state.counters["samples"] = double(st.samples);
   state.counters["spp"] = double(spp);
+  state.counters["within_target"] = goal;
 }
 
 BENCHMARK(BM_RaysToTarget_Adaptive)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();

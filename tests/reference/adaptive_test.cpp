@@ -94,7 +94,7 @@ TEST_P(AdaptivePromise, CreaseKeepsWhatTheTargetPromises) {
       run.ref.stats.meanSpp, 100.0 * double(run.ref.stats.pilotSamples) / double(run.ref.stats.samples));
   ASSERT_GT(p.pixels, 1500);
   const double n = p.pixels;
-  // 1. Each pixel's true standard error is <= target (with ~90% confidence per pixel): errors are
+  // 1. Each pixel's true standard error is <= target (with ~95% confidence per pixel): errors are
   //    then within 2 targets on >= 95% of pixels, as for a normal error of sd = target. (The
   //    stricter "within 1 target on 95%" would need a true SE <= target/1.96 and hence a mean
   //    claimed SE below 0.5 target, which contradicts 4. below.)

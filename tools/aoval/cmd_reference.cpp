@@ -64,7 +64,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto* oSeed = sub->add_option("--seed", a->seed, "Seed of the Owen scrambles (default 1)");
   sub->add_option("--replicates", a->replicates, "Independent scrambles per pixel for the error bars (default 8)");
   sub->add_option("--batch", a->batch, "Samples per pixel per adaptive round, a multiple of --replicates (default 64)");
-  sub->add_option("--min-spp", a->minSpp, "Adaptive minimum samples per pixel (default: derived from the target)");
+  sub->add_option("--min-spp", a->minSpp, "Adaptive: the pilot's minimum samples per pixel (default: one batch)");
   sub->add_option("--sampler", a->sampler, "owen-sobol | independent (default owen-sobol)");
   sub->add_option("--falloff-query", a->falloffQuery,
                   "intersect (the falloff of the hit distance, default) | occlusion (a random distance per ray)");
@@ -148,7 +148,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                          {"floor_spp", s.FloorSpp()},
                          {"falloff_query", s.falloffQuery == FalloffQuery::kOcclusion ? "occlusion" : "intersect"},
                          {"sampler", s.sampler == SamplerKind::kOwenSobol ? "owen-sobol" : "independent"},
-                         {"stopping", "pilot until the 90% upper confidence bound of its standard error <= sqrt(2) target, "
+                         {"stopping", "pilot until the 95% upper confidence bound of its standard error <= sqrt(2) target, "
                                       "then as many samples on fresh scrambles; estimate from both, error bar "
                                       "from the fresh ones"}};
 
@@ -192,7 +192,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double tPrimary = NowMs();
       std::int64_t lit = 0;
       for (const PrimaryHit& h : hits.hits) lit += !h.IsSky();
-      const std::int64_t maxRounds = (s.spp + s.batchSpp - 1) / s.batchSpp;
+      // At most this many rounds a pixel: the cap's, twice when adaptive (pilot, then as many fresh samples).
+      const std::int64_t maxRounds = (s.spp + s.batchSpp - 1) / s.batchSpp * (s.stderrTarget > 0.0 ? 2 : 1);
       ReferenceResult r;
       {
         Progress progress("reference", lit * maxRounds);
@@ -218,6 +219,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                         {"sky_pixels", st.skyPixels},
                         {"pixels_converged", st.pixelsConverged},
                         {"pilot_samples", st.pilotSamples},
+                        {"pixels_within_target", st.pixelsWithinTarget},
                         {"mean_stderr", st.meanStderr},
                         {"max_stderr", st.maxStderr},
                         {"mean_accessibility", meanA},

@@ -197,7 +197,9 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       // 3. References.
       nlohmann::json refRecords = nlohmann::json::array();
       for (RefRun& r : refs) {
-        const std::int64_t rounds = (r.settings.spp + r.settings.batchSpp - 1) / r.settings.batchSpp;
+        // At most this many rounds a pixel: the cap's, twice when adaptive (pilot, then as many fresh samples).
+        const std::int64_t rounds = (r.settings.spp + r.settings.batchSpp - 1) / r.settings.batchSpp *
+                                    (r.settings.stderrTarget > 0.0 ? 2 : 1);
         const double ts = NowMs();
         {
           Progress progress(fmt::format("reference ({})", r.name), lit * rounds);
@@ -221,6 +223,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                               {"mean_stderr", st.meanStderr},
                               {"max_stderr", st.maxStderr},
                               {"pixels_converged", st.pixelsConverged},
+                              {"pixels_within_target", st.pixelsWithinTarget},
+                              {"pilot_samples", st.pilotSamples},
                               {"rounds", st.rounds},
                               {"time_budget_reached", st.timeBudgetReached},
                               {"time_ms", r.timeMs}});

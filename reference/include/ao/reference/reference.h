@@ -38,7 +38,7 @@ struct ReferenceSettings {
                                     // of each adaptive stage; rounded up to a multiple of `replicates`
   double stderrTarget = 0.0;        // default 0 = off (fixed spp); > 0: adaptive (accessibility units):
                                     // a pilot decides each pixel's count so that its true standard error
-                                    // is <= this with ~90% confidence, then as many fresh samples give
+                                    // is <= this with ~95% confidence, then as many fresh samples give
                                     // the error bar (honest: Student's t); see reference.cpp
   double timeBudgetS = 0.0;         // default 0 = none; > 0 seconds: no new round starts after it
                                     // (the only setting that makes results depend on the machine)
@@ -69,6 +69,7 @@ struct ReferenceStats {
   std::int64_t pixels = 0;          // width * height
   std::int64_t skyPixels = 0;       // A = 1, stderr 0, spp 0
   std::int64_t pixelsConverged = 0; // non-sky pixels whose count the target decided (adaptive), else 0
+  std::int64_t pixelsWithinTarget = 0;  // adaptive: non-sky pixels whose standard error <= the target
   double meanStderr = 0.0;          // over non-sky pixels
   double maxStderr = 0.0;
   double meanSpp = 0.0;             // over non-sky pixels
