@@ -22,6 +22,11 @@ add_subdirectory(hbao)
 add_subdirectory(report)
 add_subdirectory(cli)
 add_subdirectory(hard)
+# The Slurm end-to-end test runs once, in the optimised build: under ASan+UBSan it would only
+# re-test the merge, which tests/report covers, at several times the cost.
+if(NOT AO_SANITIZE)
+  add_subdirectory(cluster)
+endif()
 if(AO_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

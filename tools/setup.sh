@@ -11,6 +11,7 @@ packages=(
   libtbb-dev libhwy-dev libbenchmark-dev libgtest-dev libgmock-dev googletest
   libcli11-dev nlohmann-json3-dev libfmt-dev
   clang libclang-rt-14-dev  # libFuzzer harnesses and sanitizer runtime
+  slurm-wlm munge           # tests/cluster: a one-node Slurm started by the test itself
 )
 
 missing=()

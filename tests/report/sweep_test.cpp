@@ -125,6 +125,132 @@ TEST(Sweep, MergeOfShardsEqualsWholeByteForByte) {
   EXPECT_THROW(MergeSweeps({shards[0], shards[0], shards[1], shards[2]}, {"a", "b", "c", "d"}), Error);
 }
 
+// Shards of Config() with a recorded origin: folder /runs/shard-K, 1 thread.
+std::vector<nlohmann::json> Shards(const SweepConfig& c, int n, SweepOrigin origin) {
+  const auto recs = Records(c);
+  std::vector<nlohmann::json> shards;
+  for (int k = 0; k < n; ++k) {
+    std::vector<nlohmann::json> part;
+    for (const auto& r : recs)
+      if (r["index"].get<int>() % n == k) part.push_back(r);
+    origin.outDir = "/runs/shard-" + std::to_string(k);
+    shards.push_back(AssembleSweep(c, part, {{"radius 1, bias 0 deg", 0.01}}, {k, n}, 6, origin));
+  }
+  return shards;
+}
+
+SweepOrigin Origin() {
+  SweepOrigin o;
+  o.sceneHash = "00000000000000aa";
+  o.executable = "/opt/aoval/bin/aoval";
+  o.configPath = "/cfg/my sweep.json";  // a space: the rerun command must quote it
+  o.threads = 1;
+  return o;
+}
+
+std::string MergeError(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths,
+                       const std::vector<std::string>& absent = {}) {
+  try {
+    MergeSweeps(shards, paths, absent);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(merged without error)";
+}
+
+TEST(SweepMerge, RecordsConfigHashAndFingerprint) {
+  const SweepConfig c = ParseSweepConfig(Config(), "c.json");
+  const auto shards = Shards(c, 2, Origin());
+  ASSERT_TRUE(shards[0].contains("config_hash"));
+  EXPECT_EQ(shards[0]["config_hash"], shards[1]["config_hash"]);
+  EXPECT_EQ(shards[0]["fingerprint"]["scene"], "00000000000000aa");
+  EXPECT_EQ(shards[0]["fingerprint"]["aoval"], NewRunRecord("sweep")["version"]);
+  EXPECT_EQ(shards[0]["shard"]["out"], "/runs/shard-0");
+  // The hash changes with each of its parts.
+  const std::string h = SweepConfigHash(c.source, "1.0", "aa");
+  EXPECT_EQ(h.size(), 16u);
+  EXPECT_NE(h, SweepConfigHash(c.source, "1.1", "aa"));
+  EXPECT_NE(h, SweepConfigHash(c.source, "1.0", "ab"));
+  nlohmann::json other = c.source;
+  other["reference"]["seed"] = 2;
+  EXPECT_NE(h, SweepConfigHash(other, "1.0", "aa"));
+  // FNV-1a 64 test vectors (draft-eastlake-fnv-17, appendix C): "" and "a".
+  EXPECT_EQ(HashHex(Fnv1a64("", 0)), "cbf29ce484222325");
+  EXPECT_EQ(HashHex(Fnv1a64("a", 1)), "af63dc4c8601ec8c");
+  // The merged sweep carries the same hash as an unsharded run of the same inputs.
+  SweepOrigin whole;
+  whole.sceneHash = "00000000000000aa";
+  EXPECT_EQ(MergeSweeps(shards, {"a", "b"})["config_hash"],
+            AssembleSweep(c, Records(c), {}, {0, 1}, 6, whole)["config_hash"]);
+  EXPECT_FALSE(MergeSweeps(shards, {"a", "b"}).contains("shard"));
+}
+
+TEST(SweepMerge, RefusesOtherConfigVersionOrScene) {
+  const SweepConfig c = ParseSweepConfig(Config(), "c.json");
+  const auto good = Shards(c, 2, Origin());
+  nlohmann::json otherJson = Config();
+  otherJson["reference"]["converged_spp"] = 512;
+  const auto otherConfig = Shards(ParseSweepConfig(otherJson, "c.json"), 2, Origin());
+  std::string e = MergeError({good[0], otherConfig[1]}, {"s0/sweep.json", "s1/sweep.json"});
+  EXPECT_NE(e.find("s1/sweep.json: another sweep config"), std::string::npos) << e;
+  EXPECT_NE(e.find("config/reference/converged_spp"), std::string::npos) << e;
+  EXPECT_NE(e.find("s0/sweep.json's"), std::string::npos) << e;
+
+  SweepOrigin scene = Origin();
+  scene.sceneHash = "00000000000000bb";
+  e = MergeError({good[0], Shards(c, 2, scene)[1]}, {"s0/sweep.json", "s1/sweep.json"});
+  EXPECT_NE(e.find("s1/sweep.json: a different scene"), std::string::npos) << e;
+  EXPECT_NE(e.find("00000000000000bb vs 00000000000000aa"), std::string::npos) << e;
+
+  SweepOrigin version = Origin();
+  version.version = "9.9.9";
+  e = MergeError({good[0], Shards(c, 2, version)[1]}, {"s0/sweep.json", "s1/sweep.json"});
+  EXPECT_NE(e.find("s1/sweep.json: written by aoval 9.9.9, but s0/sweep.json by aoval"), std::string::npos) << e;
+
+  nlohmann::json old = good[1];
+  old.erase("config_hash");
+  e = MergeError({good[0], old}, {"s0/sweep.json", "s1/sweep.json"});
+  EXPECT_NE(e.find("s1/sweep.json: no config_hash"), std::string::npos) << e;
+}
+
+TEST(SweepMerge, MissingShardsAreNamedWithTheirRerunCommand) {
+  const SweepConfig c = ParseSweepConfig(Config(), "c.json");
+  const auto s = Shards(c, 4, Origin());
+  // Shard 1's folder exists but holds no sweep.json (the task failed); shard 3 was not given.
+  const std::string e = MergeError({s[0], s[2]}, {"a", "c"}, {"/runs/shard-1"});
+  EXPECT_NE(e.find("shard 1/4 is missing (/runs/shard-1 holds no sweep.json: the task failed or has not finished); "
+                   "rerun only it with: /opt/aoval/bin/aoval --threads 1 sweep '/cfg/my sweep.json' --shard 1/4 "
+                   "--out /runs/shard-1"),
+            std::string::npos)
+      << e;
+  // Shard 3's folder follows the pattern of the recorded ones (shard-K).
+  EXPECT_NE(e.find("shard 3/4 is missing; rerun only it with: /opt/aoval/bin/aoval --threads 1 sweep '/cfg/my "
+                   "sweep.json' --shard 3/4 --out /runs/shard-3"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("shard 0/4 is missing"), std::string::npos) << e;
+  // Nothing present at all.
+  EXPECT_NE(MergeError({}, {}, {"x/0", "x/1"}).find("none of the 2 folder(s) holds a sweep.json"), std::string::npos);
+  // A recorded folder without the index in its name: a placeholder, never a wrong folder.
+  nlohmann::json info = s[0]["shard"];
+  info["out"] = "/runs/first";
+  EXPECT_EQ(RerunCommand(info, 2),
+            "/opt/aoval/bin/aoval --threads 1 sweep '/cfg/my sweep.json' --shard 2/4 --out "
+            "<folder for shard 2>");
+  info["config_path"] = "/it's.json";
+  EXPECT_NE(RerunCommand(info, 2, "/o").find("'/it'\\''s.json'"), std::string::npos) << RerunCommand(info, 2, "/o");
+}
+
+TEST(SweepMerge, IsIdempotent) {
+  const SweepConfig c = ParseSweepConfig(Config(), "c.json");
+  const auto s = Shards(c, 3, Origin());
+  const nlohmann::json merged = MergeSweeps(s, {"a", "b", "c"});
+  EXPECT_EQ(MergeSweeps({merged}, {"m"}).dump(2), merged.dump(2));
+  EXPECT_EQ(MergeSweeps({s[2], s[1], s[0]}, {"c", "b", "a"}).dump(2), merged.dump(2));
+  const std::string e = MergeError({s[0], s[1], s[1], s[2]}, {"a", "b", "b2", "c"});
+  EXPECT_NE(e.find("b2: shard 1/3 given twice (also b)"), std::string::npos) << e;
+}
+
 int RunAoval(const std::string& args) {
   const int status = std::system((test::AovalExe() + " " + args + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -157,11 +283,45 @@ TEST(SweepCli, ShardedMergedEqualsUnsharded) {
   EXPECT_EQ(ReadTextFile(d + "/again/sweep.json"), ReadTextFile(d + "/merged/sweep.json"));
   EXPECT_TRUE(fs::is_regular_file(d + "/merged/sweep.csv"));
   EXPECT_NE(RunAoval("sweep merge " + d + "/s0 --out " + d + "/bad"), 0);  // shard 1 missing
+  EXPECT_FALSE(fs::exists(d + "/bad"));
+  // `merge DIR/* --out DIR/merged` a second time sees its own output and skips it.
+  fs::create_directories(d + "/glob");
+  fs::copy(d + "/s0", d + "/glob/s0");
+  fs::copy(d + "/s1", d + "/glob/s1");
+  ASSERT_EQ(RunAoval("sweep merge " + d + "/glob/s0 " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
+  ASSERT_EQ(
+      RunAoval("sweep merge " + d + "/glob/s0 " + d + "/glob/merged " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
+  EXPECT_EQ(ReadTextFile(d + "/glob/merged/sweep.json"), ReadTextFile(d + "/merged/sweep.json"));
   // The reference ladder's error must fall with spp (the converged reference is independent).
   const auto& ladder = whole["reference"];
   EXPECT_GT(ladder[0]["rmse"].get<double>(), ladder[2]["rmse"].get<double>());
   ASSERT_EQ(RunAoval("report " + d + "/merged --out " + d + "/r.html"), 0);
   EXPECT_NE(ReadTextFile(d + "/r.html").find("<path class=\"series\""), std::string::npos);
+}
+
+// A failed task leaves an empty folder: the merge names it with a command, and that command,
+// run as printed, completes the sweep.
+TEST(SweepCli, FailedShardIsRerunByTheCommandTheMergePrints) {
+  const std::string d = test::ScratchDir("report_sweep_rerun");
+  const std::string cfg = test::SourceDir() + "/reports/sweeps/smoke.json";
+  ASSERT_EQ(RunAoval("--threads 1 sweep " + cfg + " --out " + d + "/shard-0 --shard 0/2"), 0);
+  fs::create_directories(d + "/shard-1");
+  const std::string err = d + "/merge.err";
+  const int status = std::system((test::AovalExe() + " sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d +
+                                  "/merged > /dev/null 2> " + err)
+                                     .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string msg = ReadTextFile(err);
+  EXPECT_NE(msg.find("shard 1/2 is missing (" + d + "/shard-1 holds no sweep.json"), std::string::npos) << msg;
+  const std::string marker = "rerun only it with: ";
+  const std::size_t at = msg.find(marker);
+  ASSERT_NE(at, std::string::npos) << msg;
+  const std::string cmd = msg.substr(at + marker.size(), msg.find("; then merge again") - at - marker.size());
+  EXPECT_NE(cmd.find("--threads 1 sweep " + cfg + " --shard 1/2 --out " + d + "/shard-1"), std::string::npos) << cmd;
+  ASSERT_EQ(std::system((cmd + " > /dev/null 2>&1").c_str()), 0) << cmd;
+  ASSERT_EQ(RunAoval("sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d + "/merged"), 0);
+  EXPECT_EQ(ReadJson(d + "/merged/sweep.json")["hbao"].size(), 4u);
 }
 
 }  // namespace

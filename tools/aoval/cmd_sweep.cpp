@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "ao/core/ao_definition.h"
+#include "ao/core/exr_io.h"
 #include "ao/core/manifest.h"
 #include "ao/core/run_record.h"
 #include "ao/hbao/hbao.h"
@@ -43,6 +44,55 @@ void WriteSweepOutputs(const std::string& dir, const nlohmann::json& sweep) {
   WriteTextFile((std::filesystem::path(dir) / "sweep.csv").string(), report::SweepCsv(sweep));
 }
 
+template <class T>
+std::uint64_t HashVector(const std::vector<T>& v, std::uint64_t h) {
+  const std::uint64_t n = v.size();
+  h = report::Fnv1a64(&n, sizeof n, h);
+  return v.empty() ? h : report::Fnv1a64(v.data(), v.size() * sizeof(T), h);
+}
+
+// The scene as loaded: geometry, instances, alpha materials and textures, the camera, the default
+// radius and the manifest file's bytes (its ao, hbao and effects keys). Two shards of one sweep
+// hash the same on any machine: it hashes inputs, not rendered floats.
+std::string SceneHash(const ResolvedScene& r) {
+  std::uint64_t h = report::kFnvOffset;
+  for (const Mesh& m : r.scene.meshes) {
+    h = HashVector(m.positions, h);
+    h = HashVector(m.normals, h);
+    h = HashVector(m.uvs, h);
+    h = HashVector(m.triangles, h);
+    h = report::Fnv1a64(&m.material, sizeof m.material, h);
+  }
+  for (const Instance& in : r.scene.instances) {
+    h = report::Fnv1a64(&in.mesh, sizeof in.mesh, h);
+    h = report::Fnv1a64(&in.objectToWorld[0][0], 16 * sizeof(double), h);
+  }
+  for (const Material& m : r.scene.materials) {
+    const int fields[] = {m.doubleSided, int(m.alphaMode), m.alphaTexture, m.texCoordSet};
+    const float values[] = {m.alphaCutoff, m.baseAlpha};
+    h = report::Fnv1a64(fields, sizeof fields, h);
+    h = report::Fnv1a64(values, sizeof values, h);
+  }
+  for (const AlphaTexture& t : r.scene.textures) {
+    const int fields[] = {t.width, t.height, t.wrapRepeat};
+    h = report::Fnv1a64(fields, sizeof fields, h);
+    h = HashVector(t.alpha, h);
+  }
+  const Camera& c = r.camera;
+  const double cam[] = {double(int(c.projection)), c.yfovRad,        c.orthoHeight,
+                        double(c.width),           double(c.height), r.defaultRadiusWorld};
+  h = report::Fnv1a64(cam, sizeof cam, h);
+  h = report::Fnv1a64(&c.cameraToWorld[0][0], 16 * sizeof(double), h);
+  std::error_code ec;
+  if (!r.manifest.path.empty() && std::filesystem::is_regular_file(r.manifest.path, ec)) {
+    const std::string text = ReadTextFile(r.manifest.path);
+    h = report::Fnv1a64(text.data(), text.size(), h);
+  }
+  return report::HashHex(h);
+}
+
+std::string Absolute(const std::string& path) { return std::filesystem::absolute(path).lexically_normal().string(); }
+
 ReferenceSettings RefSettings(const AoDefinition& def, std::int64_t spp, std::uint64_t seed) {
   ReferenceSettings s;
   s.definition = def;
@@ -53,7 +103,8 @@ ReferenceSettings RefSettings(const AoDefinition& def, std::int64_t spp, std::ui
   return s;
 }
 
-int RunSweep(const SweepOptions& o) {
+int RunSweep(const SweepOptions& o, int threads) {
+  const double startMs = NowMs();
   const report::SweepConfig c = report::ParseSweepConfig(ReadJson(o.config), o.config);
   const auto [shardIndex, shardCount] = report::ParseShard(o.shard);
   std::optional<std::array<int, 2>> res;
@@ -62,6 +113,9 @@ int RunSweep(const SweepOptions& o) {
   const RayScene rays(scene.scene, scene.manifest.effects, ViewFrameCentre(scene.scene, scene.camera));
   PrimaryHits hits;
   const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);
+  // Wall times of the fixed per-shard costs, for the cost model in docs/cluster.md.
+  fmt::print("sweep: scene, BVH and G-buffer ({}x{}) in {:.0f} ms\n", scene.camera.width, scene.camera.height,
+             NowMs() - startMs);
   // Grid values override the scene's own settings, which come from its manifest as in `aoval run`.
   const HbaoSettings sceneHbao = HbaoSettingsFromManifest(scene.manifest, scene.defaultRadiusWorld);
   const double defaultRadius = sceneHbao.radiusWorld;
@@ -83,7 +137,9 @@ int RunSweep(const SweepOptions& o) {
     if (!converged.count(key)) {
       fmt::print("sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
       std::fflush(stdout);
+      const double convergedStartMs = NowMs();
       ReferenceResult r = ComputeReference(rays, hits, scene.camera, RefSettings(def, c.convergedSpp, c.seed));
+      fmt::print("sweep: converged reference in {:.0f} ms\n", NowMs() - convergedStartMs);
       double sum = 0;
       std::int64_t n = 0;
       for (std::size_t i = 0; i < r.image.stdError.data.size(); ++i)
@@ -141,25 +197,47 @@ int RunSweep(const SweepOptions& o) {
     std::fflush(stdout);
     records.push_back(std::move(rec));
   }
-  nlohmann::json sweep = report::AssembleSweep(c, records, floors, {shardIndex, shardCount}, int(grid.size()));
+  report::SweepOrigin origin;
+  origin.sceneHash = SceneHash(scene);
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  origin.executable = ec ? "aoval" : exe.string();
+  origin.configPath = Absolute(o.config);
+  origin.outDir = Absolute(o.out);
+  origin.threads = threads;
+  nlohmann::json sweep = report::AssembleSweep(c, records, floors, {shardIndex, shardCount}, int(grid.size()), origin);
   // The model path lets the report print the model's credit line (LICENSE.md beside it).
   if (!scene.manifest.model.empty()) sweep["model"] = scene.manifest.model;
   WriteSweepOutputs(o.out, sweep);
-  fmt::print("sweep: wrote {}/{} ({} of {} points)\n", o.out, report::kSweepFile, records.size(), grid.size());
+  fmt::print("sweep: wrote {}/{} ({} of {} points) after {:.0f} ms\n", o.out, report::kSweepFile, records.size(),
+             grid.size(), NowMs() - startMs);
   return 0;
 }
 
 int RunMerge(const SweepOptions& o) {
   std::vector<nlohmann::json> shards;
-  std::vector<std::string> paths;
+  std::vector<std::string> paths, absent;
   for (const std::string& d : o.mergeDirs) {
     std::error_code ec;
-    const std::string p =
-        std::filesystem::is_directory(d, ec) ? (std::filesystem::path(d) / report::kSweepFile).string() : d;
+    // `merge shards/* --out shards/merged` run twice sees its own output: skip it (idempotent).
+    if (std::filesystem::exists(o.mergeOut, ec) && std::filesystem::equivalent(d, o.mergeOut, ec)) {
+      fmt::print("sweep merge: skipping {} (the --out folder)\n", d);
+      continue;
+    }
+    const bool dir = std::filesystem::is_directory(d, ec);
+    const std::string p = dir ? (std::filesystem::path(d) / report::kSweepFile).string() : d;
+    // A shard folder without sweep.json is a task that failed or has not finished (outputs are
+    // renamed into place only when complete): MergeSweeps names it with its rerun command.
+    if (dir && !std::filesystem::exists(p, ec)) {
+      absent.push_back(d);
+      continue;
+    }
     shards.push_back(ReadJson(p));
     paths.push_back(p);
   }
-  nlohmann::json merged = report::MergeSweeps(shards, paths);
+  nlohmann::json merged = report::MergeSweeps(shards, paths, absent);
+  for (const std::string& d : absent)
+    fmt::print("sweep merge: note: {} holds no sweep.json; ignored, every shard is present\n", d);
   if (shards.front().contains("model")) merged["model"] = shards.front()["model"];
   WriteSweepOutputs(o.mergeOut, merged);
   fmt::print("sweep merge: wrote {}/{} from {} shard(s)\n", o.mergeOut, report::kSweepFile, shards.size());
@@ -168,7 +246,7 @@ int RunMerge(const SweepOptions& o) {
 
 }  // namespace
 
-void AddSweepCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
+void AddSweepCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto opt = std::make_shared<SweepOptions>();
   CLI::App* sub =
       app.add_subcommand("sweep", "Time-versus-error sweep of HBAO parameters and the reference's spp ladder");
@@ -179,10 +257,10 @@ void AddSweepCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
   merge->add_option("shards", opt->mergeDirs, "Shard output folders (or their sweep.json files)")->required();
   merge->add_option("--out", opt->mergeOut, "Output folder")->required();
   merge->callback([opt, &run] { run = [opt] { return RunMerge(*opt); }; });
-  sub->callback([opt, sub, &run] {
+  sub->callback([opt, sub, &run, &global] {
     if (sub->got_subcommand("merge")) return;
     if (opt->config.empty() || opt->out.empty()) throw CLI::ValidationError("sweep", "needs CONFIG and --out DIR");
-    run = [opt] { return RunSweep(*opt); };
+    run = [opt, &global] { return RunSweep(*opt, global.threads); };
   });
 }
 

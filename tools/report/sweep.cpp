@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -45,7 +46,70 @@ double Num(const nlohmann::json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0;
 }
 
+// Single-quotes `s` for a POSIX shell unless it is made of characters no shell treats specially.
+std::string ShellQuote(const std::string& s) {
+  const bool plain = !s.empty() && s.find_first_not_of(
+                                       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                       "0123456789_-+=/.,:@%") == std::string::npos;
+  if (plain) return s;
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+// The last run of decimal digits in the final component of `path`: {position, length}, or
+// {npos, 0}.
+std::pair<std::size_t, std::size_t> LastNumber(const std::string& path) {
+  const std::size_t nameStart = path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1;
+  const std::size_t end = path.find_last_of("0123456789");
+  if (end == std::string::npos || end < nameStart) return {std::string::npos, 0};
+  std::size_t begin = end;
+  while (begin > nameStart && std::isdigit(static_cast<unsigned char>(path[begin - 1]))) --begin;
+  return {begin, end + 1 - begin};
+}
+
+std::string Str(const nlohmann::json& j, const char* k) {
+  return j.is_object() && j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string();
+}
+
 }  // namespace
+
+std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
+  constexpr std::uint64_t kPrime = 1099511628211ull;  // the 64-bit FNV prime
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * kPrime;
+  return hash;
+}
+
+std::string HashHex(std::uint64_t hash) { return fmt::format("{:016x}", hash); }
+
+std::string SweepConfigHash(const nlohmann::json& configSource, const std::string& version,
+                            const std::string& sceneHash) {
+  // nlohmann::json objects are key-sorted, so dump() is canonical for equal configs.
+  const std::string text = "aoval " + version + "\nconfig " + configSource.dump() + "\nscene " + sceneHash;
+  return HashHex(Fnv1a64(text.data(), text.size()));
+}
+
+std::string RerunCommand(const nlohmann::json& info, int k, const std::string& outDir) {
+  const int n = info.value("count", 1), own = info.value("index", -1);
+  std::string out = outDir;
+  if (out.empty()) {
+    out = Str(info, "out");
+    const auto [pos, len] = LastNumber(out);
+    if (pos != std::string::npos && out.substr(pos, len) == std::to_string(own))
+      out.replace(pos, len, std::to_string(k));
+    else
+      out = fmt::format("<folder for shard {}>", k);
+  }
+  const std::string exe = Str(info, "executable").empty() ? "aoval" : Str(info, "executable");
+  const int threads = info.value("threads", 0);
+  std::string cmd = ShellQuote(exe);
+  if (threads > 0) cmd += fmt::format(" --threads {}", threads);
+  const std::string config = Str(info, "config_path").empty() ? "CONFIG" : Str(info, "config_path");
+  cmd += fmt::format(" sweep {} --shard {}/{} --out {}", ShellQuote(config), k, n,
+                     out.front() == '<' ? out : ShellQuote(out));
+  return cmd;
+}
 
 SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   OnlyKeys(j, {"scene", "resolution", "definition", "metric", "hbao", "reference", "timing", "description"}, path, "");
@@ -182,7 +246,8 @@ std::pair<double, double> MedianAndSpread(std::vector<double> t) {
 }
 
 nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::json>& recordsIn,
-                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize) {
+                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize,
+                             const SweepOrigin& origin) {
   std::vector<nlohmann::json> records = recordsIn;
   std::sort(records.begin(), records.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
     return a["index"].get<int>() < b["index"].get<int>();
@@ -269,25 +334,67 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
               {"equal_error", equal},
               {"noise_floors", noiseFloors.is_object() ? noiseFloors : nlohmann::json::object()}});
   if (noiseFloors.is_object() && !noiseFloors.empty()) out["reference_noise_floor"] = noiseFloors.begin().value();
-  if (shard.second > 1) out["shard"] = {{"index", shard.first}, {"count", shard.second}};
+  if (!origin.version.empty()) out["version"] = origin.version;
+  const std::string version = out["version"].get<std::string>();
+  out["config_hash"] = SweepConfigHash(c.source, version, origin.sceneHash);
+  out["fingerprint"] = {{"aoval", version},
+                        {"config", HashHex(Fnv1a64(c.source.dump().data(), c.source.dump().size()))},
+                        {"scene", origin.sceneHash}};
+  if (shard.second > 1) {
+    nlohmann::json info = {{"index", shard.first}, {"count", shard.second}};
+    if (!origin.executable.empty()) info["executable"] = origin.executable;
+    if (!origin.configPath.empty()) info["config_path"] = origin.configPath;
+    if (!origin.outDir.empty()) info["out"] = origin.outDir;
+    if (origin.threads > 0) info["threads"] = origin.threads;
+    out["shard"] = info;
+  }
   return out;
 }
 
-nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths) {
+nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths,
+                           const std::vector<std::string>& absentDirs) {
   AO_CHECK(shards.size() == paths.size());
-  if (shards.empty()) throw Error("sweep merge: no shard given");
+  if (shards.empty()) {
+    if (absentDirs.empty()) throw Error("sweep merge: no shard given");
+    throw Error(
+        fmt::format("sweep merge: none of the {} folder(s) holds a sweep.json (first: {}); every shard failed "
+                    "or has not run",
+                    absentDirs.size(), absentDirs.front()));
+  }
   const nlohmann::json& first = shards.front();
   for (std::size_t i = 0; i < shards.size(); ++i) {
     const nlohmann::json& s = shards[i];
     if (!s.is_object() || !s.contains("config") || !s.contains("grid_size") || !s.contains("hbao") ||
         !s.contains("reference"))
       throw Error(fmt::format("{}: not a sweep.json (needs config, grid_size, hbao, reference)", paths[i]));
-    if (s["config"] != first["config"]) throw Error(fmt::format("{}: config differs from {}", paths[i], paths[0]));
-    if (s["grid_size"] != first["grid_size"])
-      throw Error(fmt::format("{}: grid_size differs from {}", paths[i], paths[0]));
+    // Refuse mixtures: the hash covers the aoval version, the config and the scene's content.
+    if (!s.contains("config_hash") || !s["config_hash"].is_string() || !s.contains("fingerprint"))
+      throw Error(fmt::format("{}: no config_hash: written by an older aoval than {}; rerun that shard with this one",
+                              paths[i], NewRunRecord("sweep")["version"].get<std::string>()));
+    if (s["config_hash"] == first["config_hash"]) continue;
+    const nlohmann::json &fa = s["fingerprint"], &fb = first["fingerprint"];
+    const std::string why = fmt::format("config hash {} differs from {}'s {}", s["config_hash"].get<std::string>(),
+                                        paths[0], first["config_hash"].get<std::string>());
+    if (Str(fa, "aoval") != Str(fb, "aoval"))
+      throw Error(fmt::format("{}: written by aoval {}, but {} by aoval {} ({}); run every shard with one build",
+                              paths[i], Str(fa, "aoval"), paths[0], Str(fb, "aoval"), why));
+    if (s["config"] != first["config"]) {
+      const nlohmann::json patch = nlohmann::json::diff(first["config"], s["config"]);
+      throw Error(fmt::format("{}: another sweep config ({}; first difference at config{})", paths[i], why,
+                              patch.empty() ? std::string() : patch[0].value("path", std::string())));
+    }
+    if (Str(fa, "scene") != Str(fb, "scene"))
+      throw Error(
+          fmt::format("{}: a different scene ({}; scene hash {} vs {}): the scene's files changed between the "
+                      "runs; rerun every shard",
+                      paths[i], why, Str(fa, "scene"), Str(fb, "scene")));
+    throw Error(fmt::format("{}: {}", paths[i], why));
   }
+  for (std::size_t i = 0; i < shards.size(); ++i)
+    if (shards[i]["grid_size"] != first["grid_size"])
+      throw Error(fmt::format("{}: grid_size differs from {}", paths[i], paths[0]));
   const int count = first.contains("shard") ? first["shard"]["count"].get<int>() : 1;
-  std::set<int> seenShards;
+  std::map<int, std::size_t> shardAt;  // shard index -> position in `shards`
   std::vector<nlohmann::json> records;
   nlohmann::json floors = nlohmann::json::object();
   std::set<int> seen;
@@ -296,7 +403,8 @@ nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std:
     const int k = s.contains("shard") ? s["shard"]["index"].get<int>() : 0;
     const int n = s.contains("shard") ? s["shard"]["count"].get<int>() : 1;
     if (n != count) throw Error(fmt::format("{}: shard count {} differs from {}'s {}", paths[i], n, paths[0], count));
-    if (!seenShards.insert(k).second) throw Error(fmt::format("{}: shard {}/{} given twice", paths[i], k, n));
+    if (!shardAt.emplace(k, i).second)
+      throw Error(fmt::format("{}: shard {}/{} given twice (also {})", paths[i], k, n, paths[shardAt[k]]));
     for (const char* kind : {"hbao", "reference"})
       for (const nlohmann::json& r : s[kind]) {
         const int idx = r["index"].get<int>();
@@ -309,15 +417,48 @@ nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std:
     if (s.contains("noise_floors"))
       for (const auto& [key, v] : s["noise_floors"].items()) floors[key] = v;
   }
+  // Missing shards, each with the command that reruns only it. The template is a shard whose
+  // folder name carries its index (shard-3, 3), so the missing one's folder follows the pattern.
+  if (int(shardAt.size()) < count) {
+    const nlohmann::json* tmpl = nullptr;
+    for (const auto& [k, i] : shardAt) {
+      const nlohmann::json& info = shards[i]["shard"];
+      const std::string out = Str(info, "out");
+      const auto [pos, len] = LastNumber(out);
+      if (!tmpl || (pos != std::string::npos && out.substr(pos, len) == std::to_string(k))) tmpl = &info;
+    }
+    std::vector<std::string> parts;
+    for (int k = 0; k < count; ++k) {
+      if (shardAt.count(k)) continue;
+      std::string absent;
+      for (const std::string& d : absentDirs) {
+        const auto [pos, len] = LastNumber(d);
+        if (pos != std::string::npos && d.substr(pos, len) == std::to_string(k)) absent = d;
+      }
+      const std::string outDir = absent.empty() ? "" : std::filesystem::absolute(absent).lexically_normal().string();
+      parts.push_back(fmt::format(
+          "shard {}/{} is missing{}; rerun only it with: {}", k, count,
+          absent.empty() ? "" : fmt::format(" ({} holds no sweep.json: the task failed or has not finished)", absent),
+          RerunCommand(*tmpl, k, outDir)));
+    }
+    std::string msg = "sweep merge: ";
+    for (std::size_t i = 0; i < parts.size(); ++i) msg += (i ? "; " : "") + parts[i];
+    throw Error(msg + "; then merge again");
+  }
   const int grid = first["grid_size"].get<int>();
   for (int i = 0; i < grid; ++i)
     if (!seen.count(i))
       throw Error(
-          fmt::format("sweep merge: point {} of {} is missing (shard {}/{} not given?)", i, grid, i % count, count));
+          fmt::format("{}: point {} of {} is missing from shard {}/{}; rerun only it with: {}",
+                      paths[shardAt[i % count]], i, grid, i % count, count,
+                      RerunCommand(shards[shardAt[i % count]].value("shard", nlohmann::json::object()), i % count)));
   const SweepConfig config = ParseSweepConfig(first["config"], paths[0] + " (config)");
   SweepConfig c = config;
   c.scene = first.value("scene", config.scene);
-  return AssembleSweep(c, records, floors, {0, 1}, grid);
+  SweepOrigin origin;
+  origin.sceneHash = Str(first["fingerprint"], "scene");
+  origin.version = Str(first["fingerprint"], "aoval");
+  return AssembleSweep(c, records, floors, {0, 1}, grid, origin);
 }
 
 std::string SweepCsv(const nlohmann::json& sweep) {

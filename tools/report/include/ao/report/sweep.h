@@ -18,6 +18,7 @@
 // belongs to shard i mod N (`--shard k/N` runs the points with i mod N == k).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -66,19 +67,54 @@ std::pair<int, int> ParseShard(const std::string& text);
 // The point's parameters as JSON (the keys of a sweep.json entry except results and times).
 nlohmann::json PointJson(const SweepPoint& p);
 
+// FNV-1a, 64 bit (Fowler, Noll and Vo; draft-eastlake-fnv-17, section 2), over `size` bytes,
+// continuing from `hash`. Not cryptographic: it tells runs apart, it does not authenticate them.
+constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
+std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t hash = kFnvOffset);
+// 16 lower-case hex digits.
+std::string HashHex(std::uint64_t hash);
+
+// Where a sweep's results come from, recorded in sweep.json so that `sweep merge` can refuse a
+// mixture and name the command that reruns a missing shard.
+struct SweepOrigin {
+  std::string sceneHash;   // HashHex of the loaded scene (geometry, camera, manifest); "" = unknown
+  std::string version;     // aoval version that computed the points; "" = this build's
+  std::string executable;  // shards: the aoval binary that ran (absolute), for the rerun command
+  std::string configPath;  // shards: the config file (absolute)
+  std::string outDir;      // shards: the --out folder (absolute)
+  int threads = 0;         // shards: --threads (0 = not given)
+};
+
+// The hash of everything a sweep's quality fields depend on besides the code: the aoval version,
+// the config (as parsed, description included) and the scene hash. sweep.json records it as
+// "config_hash", with its parts under "fingerprint".
+std::string SweepConfigHash(const nlohmann::json& configSource, const std::string& version,
+                            const std::string& sceneHash);
+
+// The command that runs shard k/N again, from a shard's recorded "shard" object: the same binary,
+// threads and config, and `outDir` (when empty: the recorded folder with its last run of digits
+// equal to its own index replaced by k, else "<folder for shard k>"). Arguments are shell-quoted.
+std::string RerunCommand(const nlohmann::json& shardInfo, int k, const std::string& outDir = "");
+
 // sweep.json from per-point records (PointJson + "time_ms", "time_ms_spread" + metrics), in any
 // order: sorted by index, split into "hbao" and "reference", with "pareto_hbao" (indices of HBAO
 // points no other HBAO point beats in both time and error, by time) and "equal_error" (per Pareto
 // point, the reference time for the same error by log-log interpolation along its ladder).
 // `noiseFloors`: {NoiseFloorKey(radius, bias): rms stderr of the converged reference}. Pure function: the
-// same records give the same bytes. `shard` = {k, N} adds a "shard" key (omitted for 0/1).
+// same records give the same bytes. `shard` = {k, N} adds a "shard" key (omitted for 0/1) holding
+// k, N and, from `origin`, how to rerun it; "config_hash" and "fingerprint" come from `origin`.
 nlohmann::json AssembleSweep(const SweepConfig& config, const std::vector<nlohmann::json>& records,
-                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize);
+                             const nlohmann::json& noiseFloors, std::pair<int, int> shard, int gridSize,
+                             const SweepOrigin& origin = {});
 
 // Joins shard outputs (each an AssembleSweep result with a "shard" key) into what the unsharded
-// run writes. Throws ao::Error naming the file when configs differ, a shard is missing or
-// duplicated, or a point is missing.
-nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths);
+// run writes (docs/cluster.md). `absentDirs`: folders given to the merge that hold no sweep.json
+// (a failed or unfinished task). Throws ao::Error naming the file when a shard lacks a
+// config_hash or was made by another aoval version, config or scene; when a shard is duplicated
+// or holds a point of another shard; when shards are missing (each named, with its
+// RerunCommand); or when a point is missing. Merging a merged sweep again is the identity.
+nlohmann::json MergeSweeps(const std::vector<nlohmann::json>& shards, const std::vector<std::string>& paths,
+                           const std::vector<std::string>& absentDirs = {});
 
 // One line per point: index,kind,directions,steps,resolution,blur,radius,angle_bias_deg,spp,
 // time_ms,time_ms_spread,rmse,mae,bias,p99_abs,ssim,noise_aware_mse.
