@@ -3,6 +3,7 @@ add_library(ao_reference STATIC
   ray_scene.cpp
   gbuffer_render.cpp
   reference.cpp
+  depth_layer.cpp
   raw_rays.h
 )
 target_include_directories(ao_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

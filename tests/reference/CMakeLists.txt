@@ -9,3 +9,4 @@ ao_add_gtest(reference_sampling_test KIND unit SOURCES sampling_test.cpp LIBS ao
 ao_add_gtest(reference_definitions_test KIND statistical SOURCES definitions_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_sides_budget_test KIND statistical SOURCES sides_budget_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_big_triangle_test KIND statistical SOURCES big_triangle_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_depth_layer_test KIND statistical SOURCES depth_layer_test.cpp LIBS ao_reference)
