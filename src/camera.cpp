@@ -63,6 +63,18 @@ glm::dvec2 Camera::ViewToPixel(const glm::dvec3& v) const {
   return {0.5 * (ndc.x + 1.0) * double(width), 0.5 * (1.0 - ndc.y) * double(height)};
 }
 
+Camera Camera::WithGuardBand(int guardPx) const {
+  AO_CHECK(guardPx >= 0);
+  Camera c = *this;
+  if (guardPx == 0) return c;  // exactly this camera (2 atan(tan(a/2)) need not round back to a)
+  c.width = width + 2 * guardPx;
+  c.height = height + 2 * guardPx;
+  const double grow = double(c.height) / double(height);  // the image plane's extent grows with the pixels
+  if (projection == Projection::kPerspective) c.yfovRad = 2.0 * std::atan(std::tan(0.5 * yfovRad) * grow);
+  else c.orthoHeight = orthoHeight * grow;
+  return c;
+}
+
 double Camera::PixelsPerUnit(double depth) const {
   if (projection == Projection::kPerspective) return double(height) / (2.0 * std::tan(0.5 * yfovRad) * depth);
   return double(height) / orthoHeight;

@@ -219,6 +219,24 @@ ChannelImage ReadExr(const std::string& path) {
   return image;
 }
 
+AoImage CropAoImage(const AoImage& image, int x0, int y0, int w, int h) {
+  AO_CHECK(x0 >= 0 && y0 >= 0 && w >= 0 && h >= 0 && x0 + w <= image.accessibility.width &&
+           y0 + h <= image.accessibility.height);
+  const auto crop = [&](const Plane& p) {
+    if (p.empty()) return Plane();
+    Plane out(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) out(x, y) = p(x0 + x, y0 + y);
+    return out;
+  };
+  AoImage out;
+  out.accessibility = crop(image.accessibility);
+  out.stdError = crop(image.stdError);
+  out.spp = crop(image.spp);
+  out.attributes = image.attributes;
+  return out;
+}
+
 void WriteAoExr(const std::string& path, const AoImage& image) {
   const Plane& y = image.accessibility;
   ChannelImage out;

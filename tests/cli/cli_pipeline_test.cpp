@@ -75,6 +75,46 @@ TEST(CliPipeline, GbufferHbaoReferenceCompare) {
   EXPECT_EQ(ReadJson(dir + "/ref.json")["command"], "reference");
 }
 
+TEST(CliPipeline, DepthLayerReferenceWithGuardBand) {
+  // builtin:halo: the depth layer takes the floating slab as solid, so it is darker than the
+  // scene's truth overall; a guard band adds occluders just outside the frame, so it is darker
+  // than the unguarded layer, and the output keeps the camera's size.
+  const std::string dir = ScratchDir("cli_depth_layer");
+  const std::vector<std::string> common = {"reference", "builtin:halo", "--resolution", "64x48", "--spp", "64"};
+  auto run = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.insert(args.end(), {"--out", dir + "/" + name + ".exr"});
+    const AovalResult r = RunAoval(args);
+    EXPECT_EQ(r.code, 0) << r.Describe();
+    return ReadAoExr(dir + "/" + name + ".exr");
+  };
+  const AoImage scene = run("scene", {});
+  const AoImage layer = run("layer", {"--occluders", "depth-layer"});
+  const AoImage guard = run("guard", {"--occluders", "depth-layer", "--guard-band", "12"});
+  ASSERT_EQ(guard.accessibility.width, 64);
+  ASSERT_EQ(guard.accessibility.height, 48);
+  EXPECT_EQ(guard.attributes.at("occluders"), "depth-layer");
+  double sumScene = 0.0, sumLayer = 0.0, sumGuard = 0.0;
+  for (std::size_t i = 0; i < scene.accessibility.data.size(); ++i) {
+    sumScene += scene.accessibility.data[i];
+    sumLayer += layer.accessibility.data[i];
+    sumGuard += guard.accessibility.data[i];
+  }
+  // Mean differences of ~0.03 and ~0.001 (measured at 160x120) against a mean standard error of
+  // ~0.003 / sqrt(3072 pixels): far outside noise.
+  EXPECT_LT(sumGuard, sumScene);
+  EXPECT_LT(sumGuard, sumLayer);
+  // --guard-band needs the depth layer; an unknown occluder set is named.
+  AovalResult r = RunAoval({"reference", "builtin:halo", "--guard-band", "4", "--out", dir + "/x.exr"});
+  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_NE(r.err.find("--guard-band applies to --occluders depth-layer"), std::string::npos) << r.err;
+  r = RunAoval({"reference", "builtin:halo", "--occluders", "layers", "--out", dir + "/x.exr"});
+  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_NE(r.err.find("'layers'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+}
+
 TEST(CliPipeline, RunWritesTheResultsFolder) {
   const std::string dir = ScratchDir("cli_run");
   const std::string out = dir + "/results";
@@ -107,6 +147,11 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
   EXPECT_GE(jsonFiles, 4);
   ExpectCleanJsonFile(dir + "/run_record.json");
   for (const char* f : {"hbao.exr", "reference_hbao.exr", "reference_cosine.exr"}) ExpectAoInRange(out + "/" + f);
+  // The G-buffer records HBAO's radius, so `aoval hbao results/gbuffer.exr` runs at the same scale.
+  const ChannelImage gbuffer = ReadExr(out + "/gbuffer.exr");
+  const auto radius = gbuffer.floatAttributes.find("aoval:aoRadius");
+  ASSERT_NE(radius, gbuffer.floatAttributes.end());
+  EXPECT_GT(radius->second, 0.0f);
   // Nothing else beside the folder: no temporary results folder survives a successful run.
   EXPECT_EQ(Listing(dir), (std::set<std::string>{"results", "run_record.json"}));
 }

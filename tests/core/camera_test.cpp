@@ -78,3 +78,32 @@ TEST(Camera, ValidateRefusesDegenerateSettings) {
 
 }  // namespace
 }  // namespace ao
+
+namespace ao {
+namespace {
+
+TEST(Camera, GuardBandKeepsEveryPixelsRay) {
+  // Pixel (x, y) of the camera is pixel (x + g, y + g) of the widened one, for both projections;
+  // 1e-12: double rounding of tan/atan.
+  for (Projection p : {Projection::kPerspective, Projection::kOrthographic}) {
+    Camera c = Camera::LookAt({0.3, 1.7, 4.1}, {-0.2, 0.4, 0.0}, {0.0, 1.0, 0.0});
+    c.projection = p;
+    c.width = 37;
+    c.height = 23;
+    c.yfovRad = 0.93;
+    c.orthoHeight = 3.3;
+    const Camera w = c.WithGuardBand(9);
+    EXPECT_EQ(w.width, 55);
+    EXPECT_EQ(w.height, 41);
+    for (int y : {0, 11, 22})
+      for (int x : {0, 18, 36}) {
+        const Ray a = c.PrimaryRay(x + 0.5, y + 0.5), b = w.PrimaryRay(x + 9.5, y + 9.5);
+        EXPECT_NEAR(glm::length(a.direction - b.direction), 0.0, 1e-12);
+        EXPECT_NEAR(glm::length(a.origin - b.origin), 0.0, 1e-12);
+      }
+    EXPECT_EQ(c.WithGuardBand(0).yfovRad, c.yfovRad);
+  }
+}
+
+}  // namespace
+}  // namespace ao

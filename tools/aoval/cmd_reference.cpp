@@ -13,6 +13,7 @@
 #include "ao/core/parallel.h"
 #include "ao/core/progress.h"
 #include "ao/core/run_record.h"
+#include "ao/reference/depth_layer.h"
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
 #include "ao/reference/reference.h"
@@ -27,6 +28,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct ReferenceArgs {
   std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler, falloffQuery;
+  std::string occluders = "scene";
+  int guardBand = 0;
   double angleBiasDeg = 0.0, spread = 0.8, falloffExponent = 1.0, stderrTarget = 0.0, timeBudgetS = 0.0;
   std::int64_t spp = 1024, minSpp = 0;
   std::uint64_t seed = 1;
@@ -66,6 +69,13 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--batch", a->batch, "Samples per pixel per adaptive round, a multiple of --replicates (default 64)");
   sub->add_option("--min-spp", a->minSpp, "Adaptive: the pilot's minimum samples per pixel (default: one batch)");
   sub->add_option("--sampler", a->sampler, "owen-sobol | independent (default owen-sobol)");
+  sub->add_option("--occluders", a->occluders,
+                  "scene (all geometry, default) | depth-layer (only the G-buffer's depth layer as a heightfield: "
+                  "the truth a perfect single-layer screen-space method can reach)");
+  sub->add_option("--guard-band", a->guardBand,
+                  "depth-layer: pixels of widened frustum on each side whose layer occludes too, cropped "
+                  "from the output (default 0)")
+      ->check(CLI::Range(0, 4096));
   sub->add_option("--falloff-query", a->falloffQuery,
                   "intersect (the falloff of the hit distance, default) | occlusion (a random distance per ray)");
   sub->add_option("--debug-pixel", a->debugPixel, "x,y: recompute one pixel and print its estimate and error");
@@ -116,6 +126,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       else if (a->falloffQuery == "occlusion") s.falloffQuery = FalloffQuery::kOcclusion;
       else if (!a->falloffQuery.empty())
         throw Error(fmt::format("--falloff-query '{}' is not one of occlusion, intersect", a->falloffQuery));
+      const bool depthLayer = a->occluders == "depth-layer";
+      if (!depthLayer && a->occluders != "scene")
+        throw Error(fmt::format("--occluders '{}' is not one of scene, depth-layer", a->occluders));
+      if (!depthLayer && a->guardBand > 0) throw Error("--guard-band applies to --occluders depth-layer");
+      if (depthLayer && !a->debugPixel.empty())
+        throw Error("--debug-pixel traces the scene; it does not combine with --occluders depth-layer");
       if (a->sampler == "independent") s.sampler = SamplerKind::kIndependent;
       else if (!a->sampler.empty() && a->sampler != "owen-sobol")
         throw Error(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
@@ -146,6 +162,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                          {"batch_spp", s.batchSpp},
                          {"min_spp", s.EffectiveMinSpp()},
                          {"floor_spp", s.FloorSpp()},
+                         {"occluders", a->occluders},
+                         {"guard_band_px", a->guardBand},
                          {"falloff_query", s.falloffQuery == FalloffQuery::kOcclusion ? "occlusion" : "intersect"},
                          {"sampler", s.sampler == SamplerKind::kOwenSobol ? "owen-sobol" : "independent"},
                          {"stopping", "pilot until the 95% upper confidence bound of its standard error <= sqrt(2) target, "
@@ -187,8 +205,21 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         return 0;
       }
 
+      // Depth layer: the G-buffer of the camera widened by the guard band, meshed, traced, cropped.
+      const Camera traced = depthLayer ? cam.WithGuardBand(a->guardBand) : cam;
       PrimaryHits hits;
-      RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+      std::optional<Scene> layerScene;
+      std::optional<RayScene> layer;
+      if (depthLayer) {
+        CheckMemory(64.0 * 4.0 * double(traced.width) * double(traced.height),
+                    fmt::format("{}: {}x{} depth-layer reference", a->scene, traced.width, traced.height));
+        const GBuffer g = RenderGBuffer(rays, traced, GBufferOptions{def.normals == NormalSource::kShading});
+        layerScene.emplace(DepthLayerScene(g));
+        layer.emplace(*layerScene, EffectsSpec{}, ViewFrameCentre(*layerScene, traced));
+        hits = DepthLayerHits(*layer, g);
+      } else {
+        RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+      }
       const double tPrimary = NowMs();
       std::int64_t lit = 0;
       for (const PrimaryHit& h : hits.hits) lit += !h.IsSky();
@@ -197,7 +228,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       ReferenceResult r;
       {
         Progress progress("reference", lit * maxRounds);
-        r = ComputeReference(rays, hits, cam, s, &progress);
+        r = ComputeReference(depthLayer ? *layer : rays, hits, traced, s, &progress);
+      }
+      if (depthLayer) {
+        r.image = CropAoImage(r.image, a->guardBand, a->guardBand, cam.width, cam.height);
+        r.image.attributes["occluders"] = "depth-layer";
+        r.image.attributes["guard_band_px"] = std::to_string(a->guardBand);
       }
       const double tRef = NowMs();
       r.image.attributes["definition_name"] = finalName;

@@ -51,6 +51,11 @@ struct Camera {
   // image plane through the eye.
   Ray PrimaryRay(double px, double py) const;
 
+  // The same camera with `guardPx` more pixels on each side (a widened frustum, same pixel size
+  // and centre): pixel (x, y) of this camera is pixel (x + guardPx, y + guardPx) of the result.
+  // guardPx >= 0.
+  Camera WithGuardBand(int guardPx) const;
+
   // Throws ao::Error naming `what` when the camera is degenerate (non-finite matrix, fov outside
   // (0, pi), non-positive ortho height, image size outside [1, 65536]).
   void Validate(const char* what) const;

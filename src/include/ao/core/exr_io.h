@@ -40,6 +40,9 @@ struct AoImage {
   std::map<std::string, std::string> attributes;  // written as aoval:<key>
 };
 void WriteAoExr(const std::string& path, const AoImage& image);
+// The w x h window of `image` whose top-left pixel is (x0, y0) (inside the image), every plane
+// that is present; attributes copied.
+AoImage CropAoImage(const AoImage& image, int x0, int y0, int w, int h);
 AoImage ReadAoExr(const std::string& path);  // requires Y; throws ao::Error on NaN
 
 // Calls write(tmpPath) to produce the file under a temporary name in the target's folder, then
