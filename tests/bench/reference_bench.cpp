@@ -130,7 +130,8 @@ void BM_Raw(benchmark::State& state, const char* manifest, Query q) {
 AO_REF_BENCH(sponza, "scenes/sponza.json");
 AO_REF_BENCH(bunny, "scenes/bunny.json");
 
-// Rays to reach stderr 0.005 on builtin:demo (its manifest's hbao definition), 120x80 pixels.
+// Rays to reach stderr 0.005 on builtin:demo (120x80) and Sponza (160x120), each under its
+// manifest's hbao definition.
 // Adaptive: the two-stage rule of reference.cpp, pilots included; it reports the fraction of
 // pixels whose standard error met the target. Uniform: the smallest spp on the 64-sample grid at
 // which the same fraction of pixels meets it (doubling, then bisection). Both counts are
@@ -168,8 +169,12 @@ ReferenceSettings AdaptiveSettings(const Fixture& f) {
   return s;
 }
 
-void BM_RaysToTarget_Adaptive(benchmark::State& state) {
-  Fixture* f = Get("scenes/demo.json", 120, 80);
+void BM_RaysToTarget_Adaptive(benchmark::State& state, const char* manifest, int w, int h) {
+  Fixture* f = Get(manifest, w, h);
+  if (f == nullptr) {
+    state.SkipWithError("scene not available");
+    return;
+  }
   const ReferenceSettings s = AdaptiveSettings(*f);
   ReferenceStats st;
   double within = 0.0;
@@ -181,8 +186,12 @@ void BM_RaysToTarget_Adaptive(benchmark::State& state) {
   state.counters["within_target"] = within;
 }
 
-void BM_RaysToTarget_Uniform(benchmark::State& state) {
-  Fixture* f = Get("scenes/demo.json", 120, 80);
+void BM_RaysToTarget_Uniform(benchmark::State& state, const char* manifest, int w, int h) {
+  Fixture* f = Get(manifest, w, h);
+  if (f == nullptr) {
+    state.SkipWithError("scene not available");
+    return;
+  }
   ReferenceSettings s = DemoSettings(*f);
   const double goal = AdaptiveWithin(*f, AdaptiveSettings(*f), nullptr);
   auto meets = [&](std::int64_t spp, ReferenceStats* stats) {
@@ -212,8 +221,23 @@ void BM_RaysToTarget_Uniform(benchmark::State& state) {
   state.counters["within_target"] = goal;
 }
 
-BENCHMARK(BM_RaysToTarget_Adaptive)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_RaysToTarget_Uniform)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RaysToTarget_Adaptive, demo, "scenes/demo.json", 120, 80)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_RaysToTarget_Uniform, demo, "scenes/demo.json", 120, 80)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+// Sponza's pixels range from open sky-lit floor to cut-out foliage, where adaptivity pays.
+BENCHMARK_CAPTURE(BM_RaysToTarget_Adaptive, sponza, "scenes/sponza.json", 160, 120)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_RaysToTarget_Uniform, sponza, "scenes/sponza.json", 160, 120)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace ao
