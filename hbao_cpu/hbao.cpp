@@ -71,7 +71,7 @@ struct Prepared {
   int scale = 1;  // full-res pixels per AO pixel
   Padded depth, tux, tuy, tuz, tvx, tvy, tvz, step;
   float kx = 0, cx = 0, ky = 0, cy = 0;  // position reconstruction (AoKernelArgs)
-  float sinEpsilon = 0;
+  float sinEpsilonBase = 0, sinEpsilonPerDepth = 0;  // AoKernelArgs
   bool perspective = true;
   Plane depthAo;  // AO-resolution depth (0 = sky), the upsampling guide of the half-res samples
   std::vector<float> dirCos, dirSin, jitter, falloffTable;
@@ -224,11 +224,19 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
     }
   });
 
-  // Largest depth over footprint (kSinEpsilonUlps): constant for perspective, maxDepth / F for ortho.
-  double maxDepth = 0.0;
-  for (float z : p.depthAo.data) maxDepth = std::max(maxDepth, double(z));
-  const double depthPerFootprint = perspective ? double(H) / (2.0 * ey * sc) : maxDepth * H / (2.0 * ey * sc);
-  p.sinEpsilon = float(std::clamp(kSinEpsilonUlps * 0x1.0p-24 * (depthPerFootprint + 1.0), 1e-6, 1e-2));
+  // epsilon = 8u (D/F + 1) at the pixel's own depth D (kSinEpsilonUlps): D/F is the constant
+  // H / (2 ey sc) for perspective (folded into the base, clamped here exactly as the kernels
+  // clamp) and D / F with F = 2 ey sc / H world units per AO pixel for orthographic.
+  const double ulps = kSinEpsilonUlps * 0x1.0p-24;
+  const double footprintsPerDepth = double(H) / (2.0 * ey * sc);  // perspective: D/F; ortho: 1/F
+  if (perspective) {
+    p.sinEpsilonBase =
+        float(std::clamp(ulps * (footprintsPerDepth + 1.0), double(kSinEpsilonMin), double(kSinEpsilonMax)));
+    p.sinEpsilonPerDepth = 0.0f;
+  } else {
+    p.sinEpsilonBase = float(ulps);
+    p.sinEpsilonPerDepth = float(ulps * footprintsPerDepth);
+  }
 
   // Pattern tables: entry (x % N, y % N) has rotation in [0, 2 pi / Nd) and jitter in (0, 1].
   const int n = s.patternSize > 0 ? s.patternSize : 1;
@@ -274,7 +282,8 @@ Plane RunAo(const Prepared& p, const HbaoSettings& s) {
   a.ky = p.ky;
   a.cy = p.cy;
   a.perspective = p.perspective;
-  a.sinEpsilon = p.sinEpsilon;
+  a.sinEpsilonBase = p.sinEpsilonBase;
+  a.sinEpsilonPerDepth = p.sinEpsilonPerDepth;
   a.tux = p.tux.Origin();
   a.tuy = p.tuy.Origin();
   a.tuz = p.tuz.Origin();
@@ -364,7 +373,9 @@ Plane Upsample(const Plane& low, const Plane& lowDepth, const GBuffer& g, double
             const float dd = k * dz;
             const float e = -(dd * dd);
             const float w = e >= kWeightCutoffArg ? spatial * ExpNegScalar(e) : 0.0f;
-            if (!haveRef) {
+            // The reference is the first sample that carries weight, so samples cut off to 0
+            // (across a depth edge) change nothing, not even the rounding of ref + sum / sumW.
+            if (!haveRef && w > 0.0f) {
               ref = aq;
               haveRef = true;
             }
@@ -434,8 +445,12 @@ Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
 Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings) {
   settings.Validate();
   AO_CHECK(ao.SameSize(gbuffer.depth));
-  if (settings.blurRadius == 0) return ao;
-  return Blur(ao, gbuffer, settings);
+  if (settings.blurRadius > 0) return Blur(ao, gbuffer, settings);
+  Plane out = ao;  // radius 0 copies, but sky still comes out as 1 like every other stage
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      if (!IsHit(gbuffer, x, y)) out(x, y) = 1.0f;
+  return out;
 }
 
 Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings) {

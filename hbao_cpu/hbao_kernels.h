@@ -11,12 +11,18 @@ namespace ao::hbao_detail {
 enum FalloffCode : int { kFalloffNone = 0, kFalloffQuadratic = 1, kFalloffLinear = 2, kFalloffTable = 3 };
 
 // Float rounding of the depth (half an ulp, u = 2^-24, on each of two depths) perturbs sin h of
-// a sample one footprint F away by up to 2u D / F (D the depth). Every h0 is raised by
-// epsilon = 8u (D/F + 1) (a 4x margin; D/F is the largest depth over footprint in the image, a
-// constant ~ H_px / (2 tan(fov/2)) for perspective), so an exact plane never registers as
-// occlusion and an open plane gives exactly A = 1. The bias this adds to O is <= epsilon
-// (5e-4 at 1200 rows, 60 deg fov; 1 deg of angle bias is 1.7e-2). Clamped to [1e-6, 1e-2].
+// a sample one footprint F away by up to 2u D / F, D the pixel's own depth (H = S - P is formed
+// from offsets, never from absolute x, y, so only the depths' rounding enters). Every h0 is
+// raised by epsilon = 8u (D/F + 1) (a 4x margin), so an exact plane never registers as occlusion
+// and an open plane gives exactly A = 1. epsilon is per pixel: D/F is the constant
+// H_px / (2 tan(fov/2)) for perspective and D / F_ortho for orthographic, so the rest of the image
+// (a far object) never changes it. The bias this adds to O is <= epsilon (5e-4 at 1200 rows, 60
+// deg fov; 1 deg of angle bias is 1.7e-2). Clamped to [kSinEpsilonMin, kSinEpsilonMax].
 constexpr double kSinEpsilonUlps = 8.0;
+// Clamp of epsilon: the floor keeps a margin where D/F is tiny; the cap bounds the bias to O
+// (0.6 deg of angle bias) where an ortho footprint is tiny against the depth.
+constexpr float kSinEpsilonMin = 1e-6f;
+constexpr float kSinEpsilonMax = 1e-2f;
 // |H|^2 floor before the division, so a sample on the centre texel never divides 0 by 0.
 constexpr float kMinLength2 = 1e-30f;
 
@@ -47,9 +53,12 @@ struct AoKernelArgs {
   const float* jitter = nullptr;  // [(y % N) * tableRowLen + x], in (0, 1]
   float radius2 = 0, invRadius2 = 0, invRadius = 0;  // R^2, 1/R^2, 1/R (0 for R = inf)
   float cosBias = 1, sinBias = 0;
-  float sinEpsilon = 0;            // added to sin h0 (see kSinEpsilonUlps)
+  // Added to sin h0 (see kSinEpsilonUlps): clamp(depth * sinEpsilonPerDepth + sinEpsilonBase,
+  // kSinEpsilonMin, kSinEpsilonMax) at the pixel's own depth; PerDepth is 0 for perspective.
+  float sinEpsilonBase = 0, sinEpsilonPerDepth = 0;
   int falloff = kFalloffNone;
-  const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize
+  const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize >= 2;
+                                        // only read at [i, i + 1], i in [0, n - 2]
   int falloffTableSize = 0;
   float* out = nullptr;           // accessibility, same stride; rows written up to RoundUp(width, 16)
 };

@@ -33,7 +33,9 @@ float Falloff(const AoKernelArgs& a, float h2) {
     case kFalloffQuadratic: return 1.0f - h2 * a.invRadius2;  // NVIDIA's HBAO shader: 1 - s^2
     case kFalloffLinear: return 1.0f - std::sqrt(h2) * a.invRadius;
     case kFalloffTable: {
-      // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD == scalar).
+      // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD == scalar). Only called
+      // for valid samples (0 < h2 <= R^2), so i is in [0, n - 2]; the SIMD kernel gathers index 0
+      // on its invalid lanes instead, and discards them.
       const float s = std::min(std::sqrt(h2) * a.invRadius, 1.0f);
       const float fi = s * float(a.falloffTableSize - 1);
       const float i0 = std::min(std::floor(fi), float(a.falloffTableSize - 2));
@@ -76,6 +78,8 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
       const float tux = a.tux[c], tuy = a.tuy[c], tuz = a.tuz[c];
       const float tvx = a.tvx[c], tvy = a.tvy[c], tvz = a.tvz[c];
       const float jit = a.jitter[std::ptrdiff_t(patternRow) * a.tableRowLen + x];
+      const float sinEps =
+          std::min(std::max(depth * a.sinEpsilonPerDepth + a.sinEpsilonBase, kSinEpsilonMin), kSinEpsilonMax);
       float occlusion = 0.0f;
       for (int d = 0; d < nd; ++d) {
         const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + d) * a.tableRowLen + x;
@@ -90,7 +94,7 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
         const float cosT = std::sqrt(std::max(1.0f - sinT * sinT, 0.0f));
         // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
         float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
-        sinH = std::min(sinH + a.sinEpsilon, 1.0f);
+        sinH = std::min(sinH + sinEps, 1.0f);
         float wao = 0.0f;
         for (int k = 0; k < a.steps; ++k) {
           const float r = (float(k) + jit) * step;  // jittered first step, then Ns equal steps
@@ -143,7 +147,7 @@ void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
       const float a0 = a.src[c];
       const float z0 = a.depth[c];
       if (!(z0 > 0.0f)) {
-        a.dst[c] = a0;
+        a.dst[c] = 1.0f;  // sky is open (hbao.h), whatever the input held there
         continue;
       }
       const float kz = a.sharpness * (1.0f / z0);

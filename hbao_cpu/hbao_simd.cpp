@@ -31,8 +31,10 @@ HWY_INLINE V ExpNeg(D d, V x) {
   return hn::Mul(p, hn::BitCast(d, bits));
 }
 
-template <int kFalloff, class D, class V>
-HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2) {
+// `valid` marks the lanes whose W is used (0 < h2 <= R^2); the table gather reads index 0 on the
+// others, so it stays in range whatever h2 holds there (Inf, NaN), on any target.
+template <int kFalloff, class D, class V, class M>
+HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2, M valid) {
   switch (kFalloff) {
     case kFalloffQuadratic: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(h2, hn::Set(d, a.invRadius2)));
     case kFalloffLinear: return hn::Sub(hn::Set(d, 1.0f), hn::Mul(hn::Sqrt(h2), hn::Set(d, a.invRadius)));
@@ -42,12 +44,14 @@ HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2) {
       const V fi = hn::Mul(s, hn::Set(d, float(a.falloffTableSize - 1)));
       const V i0 = hn::Min(hn::Floor(fi), hn::Set(d, float(a.falloffTableSize - 2)));
       const V frac = hn::Sub(fi, i0);
-      const auto i = hn::ConvertTo(di, i0);
+      const auto i = hn::IfThenElseZero(hn::RebindMask(di, valid), hn::ConvertTo(di, i0));
       const V w0 = hn::GatherIndex(d, a.falloffTable, i);
       const V w1 = hn::GatherIndex(d, a.falloffTable + 1, i);
       return hn::Add(w0, hn::Mul(hn::Sub(w1, w0), frac));
     }
-    default: return hn::Set(d, 1.0f);
+    default:
+      (void)valid;
+      return hn::Set(d, 1.0f);
   }
 }
 
@@ -63,7 +67,9 @@ void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
   const int nd = a.directions;
   const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
   const V cosB = hn::Set(d, a.cosBias), sinB = hn::Set(d, a.sinBias);
-  const V eps = hn::Set(d, a.sinEpsilon), minLen2 = hn::Set(d, kMinLength2);
+  const V epsBase = hn::Set(d, a.sinEpsilonBase), epsPerDepth = hn::Set(d, a.sinEpsilonPerDepth);
+  const V epsMin = hn::Set(d, kSinEpsilonMin), epsMax = hn::Set(d, kSinEpsilonMax);
+  const V minLen2 = hn::Set(d, kMinLength2);
   const V radius2 = hn::Set(d, a.radius2);
   const auto strideV = hn::Set(di, std::int32_t(stride));
   const V kx = hn::Set(d, a.kx), kcx = hn::Set(d, a.cx), ky = hn::Set(d, a.ky), kcy = hn::Set(d, a.cy);
@@ -86,6 +92,7 @@ void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
       const V tux = hn::LoadU(d, a.tux + c), tuy = hn::LoadU(d, a.tuy + c), tuz = hn::LoadU(d, a.tuz + c);
       const V tvx = hn::LoadU(d, a.tvx + c), tvy = hn::LoadU(d, a.tvy + c), tvz = hn::LoadU(d, a.tvz + c);
       const V jit = hn::LoadU(d, a.jitter + std::ptrdiff_t(patternRow) * a.tableRowLen + x);
+      const V eps = hn::Min(hn::Max(hn::Add(hn::Mul(depth, epsPerDepth), epsBase), epsMin), epsMax);
       const float* base = a.depth + c;
       V occlusion = zero;
       for (int dir = 0; dir < nd; ++dir) {
@@ -122,7 +129,7 @@ void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
               hn::Add(hn::Div(hn::Sub(hn::Mul(hz, lenQ), hn::Mul(qz, lenH)), hn::Mul(lenH, lenQ)), sinT);
           const auto valid = hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)),
                                      hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
-          const V w = Falloff<kFalloff>(d, a, h2);
+          const V w = Falloff<kFalloff>(d, a, h2, valid);
           wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(elevation, sinH))), wao);
           sinH = hn::IfThenElse(valid, elevation, sinH);
         }
@@ -177,7 +184,7 @@ void BlurRows(const BlurKernelArgs& a, int y0, int y1) {
         sumWa = hn::Add(sumWa, hn::Mul(w, hn::Sub(hn::LoadU(d, a.src + s), a0)));
       }
       const V out = hn::Add(a0, hn::Div(sumWa, sumW));
-      hn::StoreU(hn::IfThenElse(centre, out, a0), d, a.dst + c);
+      hn::StoreU(hn::IfThenElse(centre, out, one), d, a.dst + c);  // sky is open (hbao.h)
     }
   }
 }

@@ -27,6 +27,8 @@ void GBuffer::Allocate(const Camera& cam, bool withShading) {
 
 namespace {
 
+constexpr const char* kAoRadiusAttribute = "aoval:aoRadius";
+
 std::vector<float> ToFloats(const glm::dmat4& m) {
   std::vector<float> v(16);
   for (int c = 0; c < 4; ++c)
@@ -92,6 +94,7 @@ void WriteGBuffer(const std::string& path, const GBuffer& g) {
       g.camera.projection == Projection::kPerspective ? "perspective" : "orthographic";
   img.floatAttributes["aoval:yfovRad"] = float(g.camera.yfovRad);
   img.floatAttributes["aoval:orthoHeight"] = float(g.camera.orthoHeight);
+  if (g.aoRadiusWorld) img.floatAttributes[kAoRadiusAttribute] = float(*g.aoRadiusWorld);
   img.stringAttributes["aoval:camera"] = "view space right-handed, looking down -z; Z = linear depth; sky: id = -1, Z = 0";
   WriteExr(path, img);
 }
@@ -147,6 +150,11 @@ GBuffer ReadGBuffer(const std::string& path) {
   CheckMemory(4.0 * double(img.width) * double(img.height) * double(img.channels.size() + 14),
               fmt::format("{} ({}x{}) G-buffer", path, img.width, img.height));
   g.Allocate(cam, haveS);
+  if (auto r = img.floatAttributes.find(kAoRadiusAttribute); r != img.floatAttributes.end()) {
+    if (!(r->second > 0.0f))
+      throw Error(fmt::format("{}: {} {} must be positive (or inf)", path, kAoRadiusAttribute, r->second));
+    g.aoRadiusWorld = double(r->second);
+  }
   const int w = img.width, h = img.height;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {

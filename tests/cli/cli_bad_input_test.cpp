@@ -371,6 +371,12 @@ TEST_F(CliBadExr, GBuffersAreRefusedWithFileChannelAndPixel) {
   cases.push_back({"fov_nan.exr", {"field of view"}});
   Variant("bad_projection.exr", [](ChannelImage& img) { img.stringAttributes["aoval:projection"] = "fisheye"; });
   cases.push_back({"bad_projection.exr", {"fisheye"}});
+  // An engine's G-buffer does not know the scene's AO radius: without --radius, HBAO refuses
+  // rather than run at 1 world unit.
+  Variant("no_radius.exr", [](ChannelImage& img) { img.floatAttributes.erase("aoval:aoRadius"); });
+  cases.push_back({"no_radius.exr", {"aoval:aoRadius", "--radius"}});
+  Variant("bad_radius.exr", [](ChannelImage& img) { img.floatAttributes["aoval:aoRadius"] = -1.0f; });
+  cases.push_back({"bad_radius.exr", {"aoval:aoRadius", "positive"}});
 
   const std::set<std::string> before = Listing(dir_);
   for (const Case& c : cases) {

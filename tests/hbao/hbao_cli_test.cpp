@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ao/core/exr_io.h"
+#include "ao/core/gbuffer.h"
 #include "ao/core/run_record.h"
 #include "support.h"
 
@@ -59,6 +60,41 @@ TEST(HbaoCli, ExitCodes) {
   EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/x.exr --simd neon"), 1);
   EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/y.exr --simd scalar --resolution full --pattern 3x3"), 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/y.exr"));
+}
+
+// `aoval gbuffer` records the radius HBAO would run with (aoval:aoRadius), and `aoval hbao G.exr`
+// without --radius or --manifest runs at it; a G-buffer without the attribute (an engine's) is
+// refused (exit 1, no output) until --radius is given.
+TEST(HbaoCli, RadiusComesFromTheGBuffer) {
+  const std::string dir = test::ScratchDir("hbao_cli_radius");
+  const std::string manifest = dir + "/crease_037.json";
+  WriteTextFile(manifest, R"({"builtin": "crease", "ao": {"radius": 0.37}})");  // non-dyadic
+  const std::string gb = dir + "/gb.exr";
+  ASSERT_EQ(RunAoval("gbuffer " + manifest + " --resolution 32x24 --out " + gb), 0);
+  const GBuffer g = ReadGBuffer(gb);
+  ASSERT_TRUE(g.aoRadiusWorld.has_value());
+  EXPECT_EQ(*g.aoRadiusWorld, double(0.37f)) << "the manifest's radius, stored as a float";
+
+  ASSERT_EQ(RunAoval("--json " + dir + "/a.json hbao " + gb + " --out " + dir + "/a.exr"), 0);
+  nlohmann::json rec = ReadJson(dir + "/a.json");
+  EXPECT_EQ(rec["radius_from"], "gbuffer");
+  EXPECT_EQ(rec["settings"]["radius"].get<double>(), double(0.37f));
+
+  // An engine's G-buffer: the same file without the attribute.
+  ChannelImage img = ReadExr(gb);
+  ASSERT_EQ(img.floatAttributes.erase("aoval:aoRadius"), 1u);
+  const std::string engine = dir + "/engine.exr";
+  WriteExr(engine, img);
+  EXPECT_FALSE(ReadGBuffer(engine).aoRadiusWorld.has_value());
+  EXPECT_EQ(RunAoval("hbao " + engine + " --out " + dir + "/b.exr"), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b.exr")) << "no output on failure";
+  ASSERT_EQ(RunAoval("--json " + dir + "/b.json hbao " + engine + " --out " + dir + "/b.exr --radius 2.3"), 0);
+  rec = ReadJson(dir + "/b.json");
+  EXPECT_EQ(rec["radius_from"], "command line");
+  EXPECT_EQ(rec["settings"]["radius"].get<double>(), 2.3);
+  // The command line also wins over the G-buffer's radius.
+  ASSERT_EQ(RunAoval("--json " + dir + "/c.json hbao " + gb + " --out " + dir + "/c.exr --radius 2.3"), 0);
+  EXPECT_EQ(ReadJson(dir + "/c.json")["settings"]["radius"].get<double>(), 2.3);
 }
 
 }  // namespace

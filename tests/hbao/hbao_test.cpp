@@ -1,5 +1,7 @@
 // HBAO unit tests: closed forms (open plane, crease), hard cases of DESIGN.md §6 that apply to a
 // G-buffer, blur and upsampling invariants, settings and SIMD-target selection.
+#include "ao/hbao/hbao.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,9 +9,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <optional>
 
 #include "ao/core/error.h"
-#include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
 
 namespace ao {
@@ -138,6 +141,100 @@ TEST(HbaoCrease, ClosedFormWithinDerivedBound) {
   }
 }
 
+// Crease with angle bias beta (the bias rule of DESIGN.md §1: only directions more than beta above
+// the tangent plane count; uniform weighting, W = 1, R = inf). (An infinite plane parallel to P's
+// tangent plane cannot be tested this way: to see P the eye must lie between the planes, and then
+// P's screen neighbourhood holds only the floor except across the vanishing line.)
+// Orthographic view along face A's normal n_A, so HBAO's slices are the azimuthal slices of A's
+// normal frame and sin t = 0 on A: HBAO's (1/2pi) Int (sin h - sin beta)^+ dpsi is then exactly
+// the §1 quantity. Face B rises at rho = pi - phi (phi > 90 deg, so it never hides A); in the
+// slice of azimuth psi (from the edge normal towards B) its horizon is h = atan(tan rho cos psi),
+// so with c0 = tan beta / tan rho and psi0 = acos c0:
+//   O_beta = (1/pi) [asin(sin rho sin psi0) - psi0 sin beta]   (beta = 0: rho/pi = 1 - phi/pi).
+// Tolerance, from HBAO's discretisation: a double-precision model takes the exact elevation of
+// every texel HBAO samples (same directions, steps and snapping), so model - exact is the whole
+// discretisation error (directions, steps, texel snapping, the finite screen); HBAO must match the
+// model to float rounding: kSinEpsilon (h0 raised by eps), depth rounding 2uD/F at one footprint,
+// and ~16 ulps of arithmetic on sin h.
+TEST(HbaoCrease, AngleBiasClosedFormWithinDiscretisation) {
+  const double phi = 2.03;  // 116.3 deg, non-dyadic
+  const double rho = kPi - phi, rise = 0.5 * (kPi - phi);
+  const glm::dvec3 nA(std::sin(rise), std::cos(rise), 0.0);       // test::Crease's face A (id 0)
+  const glm::dvec3 toEdge(std::cos(rise), -std::sin(rise), 0.0);  // along A, towards the edge
+  const test::Intersector crease = test::Crease(phi);
+  // Aim 0.65 beyond the edge so that B fills most of the screen (the edge near column 32).
+  const glm::dvec3 target = 0.65 * toEdge;
+  Camera cam = Camera::LookAt(target + 10.0 * nA, target, {0.0, 0.0, -1.0});
+  cam.projection = Projection::kOrthographic;
+  cam.width = 129;
+  cam.height = 129;
+  cam.orthoHeight = 2.58;  // F = 0.02 world units per pixel
+  const GBuffer g = test::MakeGBuffer(cam, crease);
+  const int py = 64;
+  int edge = -1;  // first column of B in row py, with A to its left (or the mirror image)
+  for (int x = 1; x < cam.width; ++x)
+    if (g.id(x, py) != g.id(x - 1, py)) edge = x;
+  ASSERT_GT(edge, 8);
+  const bool bOnRight = g.id(edge, py) == 1;
+  ASSERT_EQ(g.id(bOnRight ? edge - 1 : edge, py), 0);
+  auto world = [&](int x, int y) {
+    const Ray r = cam.PrimaryRay(x + 0.5, y + 0.5);
+    const std::optional<test::AnalyticHit> hit = crease(r);
+    return hit ? std::optional<glm::dvec3>(r.origin + hit->t * r.direction) : std::nullopt;
+  };
+  for (double biasDeg : {30.0, 0.0}) {
+    const double beta = biasDeg * kPi / 180.0;
+    HbaoSettings s;
+    s.directions = 64;
+    s.steps = 128;
+    s.radiusWorld = std::numeric_limits<double>::infinity();
+    s.maxRadiusPx = 4096;
+    s.angleBiasRad = beta;
+    s.falloff = Falloff{};
+    s.patternSize = 0;
+    s.offscreen = HbaoOffscreen::kUnoccluded;
+    s.resolution = HbaoResolution::kFull;
+    s.blurRadius = 0;
+    const HbaoResult r = RunHbao(g, s);
+    const double c0 = std::tan(beta) / std::tan(rho), psi0 = std::acos(c0);
+    const double exact = (std::asin(std::sin(rho) * std::sin(psi0)) - psi0 * std::sin(beta)) / kPi;
+    // hbao.cpp: R = inf projects beyond any cap, so the step is the image diagonal (+1) / Ns,
+    // rotation 0 and jitter 1 without a pattern.
+    const double diag = std::sqrt(double(cam.width) * cam.width + double(cam.height) * cam.height) + 1.0;
+    const float step = float(std::min(s.maxRadiusPx, diag) / double(s.steps));
+    for (int offset : {1, 3, 7}) {  // P 0.5, 2.5 and 6.5 px from the edge
+      const int px = bOnRight ? edge - offset : edge + offset - 1;
+      const glm::dvec3 P = *world(px, py);
+      double model = 0.0;
+      for (int d = 0; d < s.directions; ++d) {
+        const double theta = 2.0 * kPi * d / s.directions;
+        const float dc = float(std::cos(theta)), ds = float(std::sin(theta));
+        double best = std::sin(beta);
+        for (int k = 0; k < s.steps; ++k) {
+          const float rr = (float(k) + 1.0f) * step;
+          const int tx = px + int(std::floor(0.5f + rr * dc)), ty = py + int(std::floor(0.5f + rr * ds));
+          if (tx < 0 || ty < 0 || tx >= cam.width || ty >= cam.height || (tx == px && ty == py)) continue;
+          const std::optional<glm::dvec3> Q = world(tx, ty);
+          if (!Q) continue;
+          best = std::max(best, glm::dot(*Q - P, nA) / glm::length(*Q - P));
+        }
+        model += best - std::sin(beta);
+      }
+      model /= s.directions;
+      const double u = 0x1.0p-24, depth = 10.0, footprint = 0.02;
+      const double eps = 8.0 * u * (depth / footprint + 1.0);  // hbao_kernels.h kSinEpsilonUlps
+      const double floatTol = eps + 2.0 * u * depth / footprint + 16.0 * u;
+      const double got = 1.0 - r.rawAccessibility(px, py);
+      if (std::getenv("AO_HBAO_VERBOSE"))
+        std::printf("crease bias %.0f deg, %d px from the edge: HBAO O %.6f model %.6f exact %.6f (tol %.2e)\n",
+                    biasDeg, offset, got, model, exact, floatTol);
+      EXPECT_NEAR(got, model, floatTol) << "bias " << biasDeg << " deg, pixel " << px;
+      EXPECT_NEAR(got, exact, std::abs(model - exact) + floatTol) << "bias " << biasDeg << " deg, pixel " << px;
+      EXPECT_LT(std::abs(model - exact), 0.05) << "the discretisation bound is meaningful, not vacuous";
+    }
+  }
+}
+
 TEST(HbaoHardCases, FiniteAndInUnitRange) {
   // A floating quad in front of a wall (depth discontinuity, halo case), touching the border,
   // with sky around, a grazing floor, seen in perspective.
@@ -250,7 +347,115 @@ TEST(HbaoFilters, ConstantStaysExactlyConstant) {
         ASSERT_EQ(blurred(x, y), 0.37f) << x << "," << y;  // a0 + sum w * 0 / sum w: exact
         ASSERT_EQ(up(x, y), 0.37f) << x << "," << y;
       }
-    for (int x = 0; x < 37; ++x) EXPECT_EQ(blurred(x, 0), 0.37f) << "sky keeps its input value";
+    for (int x = 0; x < 37; ++x) EXPECT_EQ(blurred(x, 0), 1.0f) << "sky comes out as 1";
+  }
+}
+
+// hbao.h: sky is 1 out of every stage, whatever the input holds there. Sky by every rule RunHbao
+// uses: id < 0, and depth 0, negative, +Inf or NaN with an id that says hit.
+TEST(HbaoFilters, SkyIsOneFromEveryStage) {
+  const int w = 37, h = 23;
+  GBuffer g = SteppedDepth(w, h, 2.0f, 2.3f);  // row 0 is sky (id -1, depth 0)
+  const float odd[] = {0.0f, -1.0f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
+  for (int k = 0; k < 4; ++k) g.depth(5 + 7 * k, 11) = odd[k];  // id stays >= 0 there
+  auto sky = [&](int x, int y) { return y == 0 || (y == 11 && x >= 5 && (x - 5) % 7 == 0 && x < 5 + 7 * 4); };
+  for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {
+    for (int radius : {0, 3, 7}) {
+      HbaoSettings s;
+      s.implementation = impl;
+      s.blurRadius = radius;
+      const Plane blurred = CrossBilateralBlur(Plane(w, h, 0.37f), g, s);
+      const Plane up = JointBilateralUpsample(Plane((w + 1) / 2, (h + 1) / 2, 0.37f), g, s);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const float want = sky(x, y) ? 1.0f : 0.37f;
+          ASSERT_EQ(blurred(x, y), want) << "blur radius " << radius << " at " << x << "," << y;
+          ASSERT_EQ(up(x, y), want) << "upsampling at " << x << "," << y;
+        }
+    }
+  }
+  // And the whole pipeline, at both resolutions, with and without the blur.
+  for (HbaoResolution res : {HbaoResolution::kFull, HbaoResolution::kHalf}) {
+    for (int radius : {0, 7}) {
+      HbaoSettings s;
+      s.resolution = res;
+      s.blurRadius = radius;
+      const HbaoResult r = RunHbao(g, s);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          if (sky(x, y)) {
+            ASSERT_EQ(r.accessibility(x, y), 1.0f) << Name(res) << " blur " << radius << " " << x << "," << y;
+          }
+    }
+  }
+}
+
+// The h0 epsilon (hbao_kernels.h) comes from each pixel's own depth: filling the sky with an object
+// far away (10^4 x the scene's depth, so its samples fail |S - P| <= R) must leave every other
+// pixel's AO bit-identical, for both projections. Before, epsilon followed the image's largest
+// depth: orthographic AO moved by up to 1e-2 (the epsilon cap) when the far object appeared.
+// The object keeps 3 px away from the scene, so no tangent (one-sided differences), blur tap
+// (weight cut off either way) or upsampling footprint (2 px) can tell it from sky.
+TEST(HbaoEpsilon, FarObjectDoesNotChangeOtherPixels) {
+  // A crease of 78.5 deg (non-dyadic) cut to |z| < 0.47: the rest of the screen is sky.
+  const test::Intersector crease = test::Crease(1.37);
+  auto scene = [&](const Ray& r) -> std::optional<test::AnalyticHit> {
+    std::optional<test::AnalyticHit> hit = crease(r);
+    if (hit && std::abs((r.origin + hit->t * r.direction).z) < 0.47) return hit;
+    return std::nullopt;
+  };
+  Camera ortho = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+  ortho.projection = Projection::kOrthographic;
+  ortho.width = 97;
+  ortho.height = 81;
+  ortho.orthoHeight = 1.9;
+  const Camera persp = Perspective({0.4, 3.1, 1.3}, {0.0, 0.0, 0.0}, 97, 81);
+  for (const Camera& cam : {ortho, persp}) {
+    const bool isOrtho = cam.projection == Projection::kOrthographic;
+    const GBuffer near = test::MakeGBuffer(cam, scene);
+    GBuffer withFar = near;
+    const int w = cam.width, h = cam.height;
+    float maxDepth = 0.0f;
+    for (float z : near.depth.data) maxDepth = std::max(maxDepth, z);
+    int farPixels = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        bool clear = true;
+        for (int dy = -3; dy <= 3; ++dy)
+          for (int dx = -3; dx <= 3; ++dx) {
+            const int xx = std::clamp(x + dx, 0, w - 1), yy = std::clamp(y + dy, 0, h - 1);
+            clear = clear && near.IsSky(xx, yy);
+          }
+        if (!clear) continue;
+        withFar.depth(x, y) = 1e4f * maxDepth;
+        withFar.id(x, y) = 9;
+        ++farPixels;
+      }
+    ASSERT_GT(farPixels, w * h / 4) << "the far object must be there";
+    for (int variant = 0; variant < 4; ++variant) {
+      HbaoSettings s;
+      s.radiusWorld = 0.71;
+      s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
+      s.implementation = variant >= 2 ? HbaoImplementation::kScalarTwin : HbaoImplementation::kSimd;
+      s.offscreen = variant == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
+      const HbaoResult a = RunHbao(near, s), b = RunHbao(withFar, s);
+      const int scale = s.resolution == HbaoResolution::kHalf ? 2 : 1;
+      float minRaw = 1.0f;
+      for (int y = 0; y < a.rawAccessibility.height; ++y)
+        for (int x = 0; x < a.rawAccessibility.width; ++x) {
+          if (near.IsSky(x * scale, y * scale)) continue;
+          minRaw = std::min(minRaw, a.rawAccessibility(x, y));
+          ASSERT_EQ(a.rawAccessibility(x, y), b.rawAccessibility(x, y))
+              << (isOrtho ? "ortho" : "persp") << " variant " << variant << " raw AO at " << x << "," << y;
+        }
+      EXPECT_LT(minRaw, 0.9f) << "the crease must be occluded, or the comparison compares nothing";
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          if (!near.IsSky(x, y)) {
+            ASSERT_EQ(a.accessibility(x, y), b.accessibility(x, y))
+                << (isOrtho ? "ortho" : "persp") << " variant " << variant << " final AO at " << x << "," << y;
+          }
+    }
   }
 }
 

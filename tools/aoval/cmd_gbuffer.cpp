@@ -1,5 +1,6 @@
 // `aoval gbuffer SCENE --out FILE.exr`: primary visibility through every pixel centre (Embree),
 // written as one multichannel EXR with the camera in its header (DESIGN.md §3).
+#include <cmath>
 #include <optional>
 
 #include <fmt/format.h>
@@ -11,6 +12,7 @@
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
 #include "commands.h"
+#include "settings.h"
 
 namespace ao::cli {
 
@@ -42,7 +44,10 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double tBuild = NowMs();
       GBufferOptions options;
       options.shadingNormals = args->shadingNormals;
-      const GBuffer g = RenderGBuffer(rays, resolved.camera, options);
+      GBuffer g = RenderGBuffer(rays, resolved.camera, options);
+      // The radius HBAO would run with (hbao.radius, else ao.radius, else the scene's default), so
+      // `aoval hbao G.exr` works at the scene's scale without --manifest or --radius.
+      g.aoRadiusWorld = HbaoRadius(resolved.manifest, resolved.defaultRadiusWorld);
       const double tRender = NowMs();
       WriteGBuffer(args->out, g);
       const double tWrite = NowMs();
@@ -57,6 +62,7 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         rec["out"] = args->out;
         rec["threads"] = global.threads > 0 ? global.threads : DefaultThreadCount();
         rec["resolution"] = {g.Width(), g.Height()};
+        rec["ao_radius"] = std::isfinite(*g.aoRadiusWorld) ? nlohmann::json(*g.aoRadiusWorld) : nlohmann::json("inf");
         rec["triangles"] = resolved.scene.TriangleCount();
         rec["effects"] = effects.ToJson();
         rec["results"] = {{"pixels", std::int64_t(g.Width()) * g.Height()}, {"sky_pixels", skyPixels}};

@@ -1,5 +1,6 @@
 // `aoval hbao GBUFFER.exr --out hbao.exr`: CPU HBAO (hbao_cpu) on a G-buffer EXR, every parameter
-// an option; defaults < the manifest's "ao" and "hbao" sections (--manifest) < the command line.
+// an option; defaults < the G-buffer's recorded radius (aoval:aoRadius) < the manifest's "ao" and
+// "hbao" sections (--manifest) < the command line.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -51,7 +52,9 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and \"hbao\" sections");
   auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd (default 6)")->check(CLI::Range(1, 256));
   auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns (default 6)")->check(CLI::Range(1, 1024));
-  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius R in world units, or inf (default: manifest ao radius, else 1)");
+  auto* oRadius = sub->add_option(
+      "--radius", a->radius,
+      "AO radius R in world units, or inf (default: the manifest's, else the G-buffer's aoval:aoRadius)");
   auto* oMaxPx = sub->add_option("--max-radius-px", a->maxRadiusPx, "Maximum projected radius in AO pixels (default 64)");
   auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90) (default 0)");
   auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (default quadratic)");
@@ -71,15 +74,20 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                  oNormals, oTangent, oPattern, oOff] {
     run = [=, &global] {
       HbaoSettings s;
+      // Where R comes from: it sets the scale of everything, so it is never silently 1.
+      std::string radiusFrom;
       // Manifest defaults first ("ao" supplies radius, falloff and bias unless "hbao" overrides).
       if (!a->manifest.empty()) {
-        // The G-buffer alone does not know the scene's default radius: a manifest without one
-        // keeps HbaoSettings' 1 world unit (settings.h has the precedence).
-        s = HbaoSettingsFromManifest(LoadManifest(a->manifest), s.radiusWorld);
+        const Manifest m = LoadManifest(a->manifest);
+        s = HbaoSettingsFromManifest(m, s.radiusWorld);
+        if (m.hbao.radius || m.ao.radius) radiusFrom = "manifest";
       }
       if (oDirections->count()) s.directions = a->directions;
       if (oSteps->count()) s.steps = a->steps;
-      if (oRadius->count()) s.radiusWorld = a->radius;
+      if (oRadius->count()) {
+        s.radiusWorld = a->radius;
+        radiusFrom = "command line";
+      }
       if (oMaxPx->count()) s.maxRadiusPx = a->maxRadiusPx;
       if (oBias->count()) s.angleBiasRad = a->angleBiasDeg * kPi / 180.0;
       if (oFalloff->count()) s.falloff = Falloff::Parse(a->falloff);
@@ -100,6 +108,18 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double t0 = NowMs();
       const GBuffer g = ReadGBuffer(a->gbuffer);
       const double tRead = NowMs();
+      if (radiusFrom.empty()) {
+        // A G-buffer from `aoval gbuffer`/`aoval run` records the scene's radius; an engine's
+        // usually does not, and 1 world unit is meaningless for a scene in centimetres.
+        if (!g.aoRadiusWorld)
+          throw Error(
+              fmt::format("{}: the G-buffer does not record the scene's AO radius (header attribute "
+                          "aoval:aoRadius); pass --radius R in the scene's world units, or --manifest "
+                          "with an ao.radius",
+                          a->gbuffer));
+        s.radiusWorld = *g.aoRadiusWorld;
+        radiusFrom = "gbuffer";
+      }
       {
         // hbao.cpp's working set: 8 padded planes at AO resolution with an apron of the clamped
         // radius (+2, rounded up to 16), then upsampled, blurred and output planes at full size.
@@ -146,6 +166,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         rec["simd_target"] = r.target;
         rec["simd_requested"] = a->simd;
         rec["seed"] = s.patternSeed;
+        rec["radius_from"] = radiusFrom;  // "command line", "manifest" or "gbuffer" (aoval:aoRadius)
         rec["settings"] = {{"directions", s.directions},
                            {"steps", s.steps},
                            {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},

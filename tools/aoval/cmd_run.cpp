@@ -165,7 +165,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       PrimaryHits hits;
       GBufferOptions gopt;
       gopt.shadingNormals = shading;
-      const GBuffer gbuffer = RenderGBuffer(rays, cam, gopt, &hits);
+      GBuffer gbuffer = RenderGBuffer(rays, cam, gopt, &hits);
+      gbuffer.aoRadiusWorld = hs.radiusWorld;  // so `aoval hbao` on results/gbuffer.exr uses the same R
       const double tPrimary = NowMs();
       WriteGBuffer(file(report::kGBufferFile), gbuffer);
       rec["effects"] = effects.ToJson();

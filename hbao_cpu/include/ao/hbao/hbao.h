@@ -73,8 +73,10 @@ struct HbaoResult {
 HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings);
 
 // The pipeline's two filters, exposed for tests and tools. Both use settings.blurSharpness and
-// settings.implementation; sky pixels (depth <= 0 or id < 0) come out as 1.
-// Separable cross-bilateral blur of a full-resolution AO image (settings.blurRadius; 0 = copy).
+// settings.implementation; sky pixels (by RunHbao's rule above) come out as exactly 1 whatever
+// the input holds there, as from every stage of RunHbao.
+// Separable cross-bilateral blur of a full-resolution AO image (settings.blurRadius; 0 = copy,
+// sky set to 1).
 // A constant image stays exactly constant. `ao` must match the G-buffer's size.
 Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings);
 // Joint bilateral upsampling of a half-resolution AO image (ceil(W/2) x ceil(H/2), sample (i, j)
