@@ -13,9 +13,19 @@ if [[ ${AOVAL_FUZZ:-0} == 1 ]]; then
   echo "== aoval: fuzzing" >&2
   tools/fuzz.sh
 fi
+# Under ASan + UBSan, the CLI suites that start one process per bad input (hundreds of runs, each
+# paying the sanitized start-up of ~260 shared libraries) are left to the ci preset: they check
+# messages and exit codes, which do not differ between the builds, and the fuzzers run the same
+# parsers under ASan. The CLI tests that run the pipeline stay. This keeps .ci/run within its
+# 30-minute budget on 2 cores (the in-process CLI of issue 12 will bring them back).
+asan_exclude='^(CliBadInput\.(Manifests|SweepConfigs|BaselinesAndMetrics|GltfInvalidFolder|SceneArguments|MalformedModels)|CliBadExr\.GBuffersAreRefusedWithFileChannelAndPixel|CliUsage\.UsageErrorsExitTwoAndWriteNothing)$'
 for preset in $presets; do
   echo "== aoval: configure, build and test with preset '$preset'" >&2
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
-  ctest --preset "$preset" -j "$jobs"
+  if [[ $preset == asan ]]; then
+    ctest --preset "$preset" -j "$jobs" -E "$asan_exclude"
+  else
+    ctest --preset "$preset" -j "$jobs"
+  fi
 done

@@ -241,16 +241,24 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       WriteAoExr(a->out, r.image);
       const double tWrite = NowMs();
 
-      const ReferenceStats& st = r.stats;
+      const ReferenceStats& st = r.stats;  // of the traced image (with the guard band, if any)
+      // Mean accessibility of the written image: its pixels are the traced ones offset by the band.
+      const int band = depthLayer ? a->guardBand : 0;
       double meanA = 0.0;
-      for (std::size_t i = 0; i < hits.hits.size(); ++i)
-        if (!hits.hits[i].IsSky()) meanA += r.image.accessibility.data[i];
-      if (lit > 0) meanA /= double(lit);
+      std::int64_t litOut = 0;
+      for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+          if (hits.At(x + band, y + band).IsSky()) continue;
+          meanA += r.image.accessibility(x, y);
+          ++litOut;
+        }
+      if (litOut > 0) meanA /= double(litOut);
       rec["out"] = a->out;
       rec["results"] = {{"rays_traced", st.raysTraced},
                         {"rays_per_second", st.raysPerSecond},
                         {"samples", st.samples},
                         {"mean_spp", st.meanSpp},
+                        {"traced_resolution", {traced.width, traced.height}},
                         {"pixels", st.pixels},
                         {"sky_pixels", st.skyPixels},
                         {"pixels_converged", st.pixelsConverged},
