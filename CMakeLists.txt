@@ -19,7 +19,8 @@ set(AO_SHARED_SCENES "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder of the real models (../shared/scenes beside the checkout)")
 
 find_package(embree 3.13 REQUIRED)
-find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)  # only the module src/oiio_module.cpp links it
 find_package(TBB REQUIRED)
 find_package(hwy REQUIRED)
 find_package(TinyGLTF REQUIRED)

@@ -1,5 +1,5 @@
-// Float EXR I/O through OpenImageIO, and atomic writes (temporary name in the target folder, then
-// rename), so a failed run never leaves a truncated file behind.
+// Float EXR I/O through OpenEXR's C++ API (Imf), and atomic writes (temporary name in the target
+// folder, then rename), so a failed run never leaves a truncated file behind.
 #include "ao/core/exr_io.h"
 
 #include <unistd.h>
@@ -11,13 +11,26 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
+#include <ImfChannelList.h>
+#include <ImfFloatAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputPart.h>
+#include <ImfMatrixAttribute.h>
+#include <ImfMultiPartInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfPartType.h>
+#include <ImfStdIO.h>
+#include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/memory.h"
+#include "ao/core/parallel.h"
 
 namespace ao {
 
@@ -39,7 +52,7 @@ void WriteAtomically(const std::string& path, const std::function<void(const std
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) throw Error(fmt::format("{}: folder {} does not exist", path, dir.string()));
-  // Keep the extension last so format detection by name (OpenImageIO) still works.
+  // Keep the extension last so tools that pick a format by name still can.
   const fs::path tmp = dir / fmt::format(".{}.tmp{}-{}{}", target.stem().string(), int(getpid()), counter++,
                                          target.extension().string());
   try {
@@ -73,46 +86,88 @@ std::string ReadTextFile(const std::string& path) {
   return ss.str();
 }
 
-void WriteExr(const std::string& path, const ChannelImage& image) {
-  AO_CHECK(image.width > 0 && image.height > 0 && !image.channels.empty());
-  const int nch = int(image.channels.size());
-  OIIO::ImageSpec spec(image.width, image.height, nch, OIIO::TypeDesc::FLOAT);
-  spec.channelnames.clear();
-  for (const auto& [name, plane] : image.channels) {
-    AO_CHECK(plane.width == image.width && plane.height == image.height);
-    spec.channelnames.push_back(name);
-  }
-  spec.alpha_channel = -1;
-  spec.z_channel = -1;
-  spec.attribute("compression", "zip");
-  for (const auto& [k, v] : image.stringAttributes) spec.attribute(k, v);
-  for (const auto& [k, v] : image.floatAttributes) spec.attribute(k, v);
-  for (const auto& [k, v] : image.matrixAttributes) {
-    AO_CHECK(v.size() == 16);
-    spec.attribute(k, OIIO::TypeMatrix44, v.data());
-  }
-  std::vector<float> interleaved(std::size_t(image.width) * std::size_t(image.height) * std::size_t(nch));
-  for (int c = 0; c < nch; ++c) {
-    const Plane& p = image.channels[std::size_t(c)].second;
-    for (std::size_t i = 0; i < p.data.size(); ++i) interleaved[i * std::size_t(nch) + std::size_t(c)] = p.data[i];
-  }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw Error(fmt::format("{}: cannot create an EXR writer: {}", path, OIIO::geterror()));
-    if (!out->open(tmp, spec)) throw Error(fmt::format("{}: cannot open for writing: {}", path, out->geterror()));
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, interleaved.data()))
-      throw Error(fmt::format("{}: write failed: {}", path, out->geterror()));
-    if (!out->close()) throw Error(fmt::format("{}: close failed: {}", path, out->geterror()));
-  });
+namespace {
+
+std::once_flag gExrThreadsOnce;
+
+// OpenEXR's worker pool: DefaultThreadCount() threads unless SetExrThreads chose first.
+void InitExrThreads() {
+  std::call_once(gExrThreadsOnce, [] { Imf::setGlobalThreadCount(DefaultThreadCount()); });
 }
 
+// Attributes every EXR header has, or that describe its layout: OpenEXR writes them itself, so
+// they are not user attributes (and have other types than string, float and matrix).
+bool IsStructuralAttribute(const std::string& name) {
+  static const char* const kNames[] = {
+      "channels", "compression", "dataWindow",       "displayWindow",      "lineOrder",
+      "tiles",    "type",        "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth",
+      "name",     "version",     "chunkCount",       "maxSamplesPerPixel"};
+  for (const char* n : kNames)
+    if (name == n) return true;
+  return false;
+}
+
+}  // namespace
+
+void SetExrThreads(int threads) {
+  AO_CHECK(threads >= 0);
+  std::call_once(gExrThreadsOnce, [] {});
+  Imf::setGlobalThreadCount(threads);
+}
+
+void WriteExr(const std::string& path, const ChannelImage& image) {
+  AO_CHECK(image.width > 0 && image.height > 0 && !image.channels.empty());
+  InitExrThreads();
+  Imf::Header header(image.width, image.height);
+  header.compression() = Imf::ZIP_COMPRESSION;  // zlib over blocks of 16 scan lines
+  Imf::FrameBuffer frame;
+  const std::size_t rowBytes = std::size_t(image.width) * sizeof(float);
+  for (const auto& [name, plane] : image.channels) {
+    AO_CHECK(plane.width == image.width && plane.height == image.height && !name.empty());
+    AO_CHECK(header.channels().findChannel(name) == nullptr);  // names are unique
+    header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    // OpenEXR only reads through the slice when writing.
+    frame.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(plane.data.data())),
+                                  sizeof(float), rowBytes));
+  }
+  for (const auto& [k, v] : image.stringAttributes) {
+    AO_CHECK(!IsStructuralAttribute(k));
+    header.insert(k, Imf::StringAttribute(v));
+  }
+  for (const auto& [k, v] : image.floatAttributes) {
+    AO_CHECK(!IsStructuralAttribute(k));
+    header.insert(k, Imf::FloatAttribute(v));
+  }
+  for (const auto& [k, v] : image.matrixAttributes) {
+    AO_CHECK(v.size() == 16 && !IsStructuralAttribute(k));
+    Imath::M44f m;
+    for (int i = 0; i < 16; ++i) m[i / 4][i % 4] = v[std::size_t(i)];
+    header.insert(k, Imf::M44fAttribute(m));
+  }
+  WriteAtomically(path, [&](const std::string& tmp) {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) throw Error(fmt::format("{}: cannot open for writing", path));
+    try {
+      Imf::StdOFStream stream(os, tmp.c_str());
+      // The file's offset table is written when `out` is destroyed; a failure there only shows in
+      // the stream's state, checked below.
+      Imf::OutputFile out(stream, header);
+      out.setFrameBuffer(frame);
+      out.writePixels(image.height);
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}: write failed: {}", path, e.what()));
+    }
+    os.close();
+    if (!os) throw Error(fmt::format("{}: write failed", path));
+  });
+}
 
 namespace {
 
 // Walks the OpenEXR header(s) and refuses attributes whose declared size runs past the end of the
 // file. OpenEXR 3.1 allocates whatever size a header declares before noticing the file is too
 // short, so a corrupt or truncated header could otherwise cost gigabytes before it fails.
-// Files that are not EXR pass through untouched (OpenImageIO reports those).
+// Files that are not EXR are refused here too.
 void CheckExrHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("{}: cannot open for reading", path));
@@ -120,8 +175,10 @@ void CheckExrHeader(const std::string& path) {
   const std::int64_t fileSize = std::int64_t(in.tellg());
   in.seekg(0);
   unsigned char magic[8];
-  if (!in.read(reinterpret_cast<char*>(magic), 8)) return;
-  if (!(magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01)) return;
+  if (!in.read(reinterpret_cast<char*>(magic), 8) ||
+      !(magic[0] == 0x76 && magic[1] == 0x2f && magic[2] == 0x31 && magic[3] == 0x01))
+    throw Error(fmt::format("{}: not a readable image: {}", path,
+                            fileSize == 0 ? "the file is empty" : "not an OpenEXR file (no EXR signature)"));
   const bool longNames = (magic[5] & 0x04) != 0;
   const bool multiPart = (magic[5] & 0x10) != 0;
   const std::size_t maxName = longNames ? 255 : 31;
@@ -177,46 +234,71 @@ ChannelImage ReadExr(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw Error(fmt::format("{}: no such file", path));
   CheckExrHeader(path);
-  // OpenImageIO refuses oversized headers itself before OpenEXR allocates for them.
-  OIIO::attribute("limits:imagesize_MB", int(std::min(MemoryLimitBytes() / 1048576.0, 1e9)));
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw Error(fmt::format("{}: not a readable image: {}", path, OIIO::geterror()));
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1)
-    throw Error(fmt::format("{}: empty image ({}x{}, {} channels)", path, spec.width, spec.height, spec.nchannels));
-  // Twice the floats: the interleaved read buffer plus the planes it is split into.
-  const double bytes = 2.0 * double(spec.width) * double(spec.height) * double(spec.nchannels) * 4.0;
-  if (spec.width > 65536 || spec.height > 65536 || spec.nchannels > 64)
-    throw Error(fmt::format("{}: absurd image size {}x{} with {} channels", path, spec.width, spec.height,
-                            spec.nchannels));
-  CheckMemory(bytes, fmt::format("{} ({}x{}, {} channels)", path, spec.width, spec.height, spec.nchannels));
-  if (spec.depth > 1 || spec.deep) throw Error(fmt::format("{}: volume or deep images are not supported", path));
-  ChannelImage image;
-  image.width = spec.width;
-  image.height = spec.height;
-  const int nch = spec.nchannels;
-  std::vector<float> interleaved(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(nch));
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, interleaved.data()))
-    throw Error(fmt::format("{}: cannot read pixels (truncated or corrupt?): {}", path, in->geterror()));
-  for (int c = 0; c < nch; ++c) {
-    Plane p(spec.width, spec.height);
-    for (std::size_t i = 0; i < p.data.size(); ++i) p.data[i] = interleaved[i * std::size_t(nch) + std::size_t(c)];
-    std::string name = c < int(spec.channelnames.size()) ? spec.channelnames[std::size_t(c)] : fmt::format("ch{}", c);
-    image.channels.emplace_back(std::move(name), std::move(p));
-  }
-  for (const OIIO::ParamValue& pv : spec.extra_attribs) {
-    const std::string name = pv.name().string();
-    if (pv.type() == OIIO::TypeString) {
-      image.stringAttributes[name] = pv.get_string();
-    } else if (pv.type() == OIIO::TypeFloat) {
-      image.floatAttributes[name] = pv.get_float();
-    } else if (pv.type() == OIIO::TypeMatrix44) {
-      const float* m = static_cast<const float*>(pv.data());
-      image.matrixAttributes[name] = std::vector<float>(m, m + 16);
+  InitExrThreads();
+  try {
+    // Part 0 of a multi-part file, as other readers take the first subimage.
+    Imf::MultiPartInputFile file(path.c_str());
+    const Imf::Header& header = file.header(0);
+    if (header.hasType() && (header.type() == Imf::DEEPSCANLINE || header.type() == Imf::DEEPTILE))
+      throw Error(fmt::format("{}: volume or deep images are not supported", path));
+    const Imath::Box2i dw = header.dataWindow();
+    const std::int64_t width = std::int64_t(dw.max.x) - dw.min.x + 1, height = std::int64_t(dw.max.y) - dw.min.y + 1;
+    int nch = 0;
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) ++nch;
+    if (width < 1 || height < 1 || nch < 1)
+      throw Error(fmt::format("{}: empty image ({}x{}, {} channels)", path, width, height, nch));
+    if (width > 65536 || height > 65536 || nch > 64)
+      throw Error(fmt::format("{}: absurd image size {}x{} with {} channels", path, width, height, nch));
+    // The planes are the only allocation: OpenEXR converts and writes into them directly.
+    const double bytes = double(width) * double(height) * double(nch) * 4.0;
+    CheckMemory(bytes, fmt::format("{} ({}x{}, {} channels)", path, width, height, nch));
+    ChannelImage image;
+    image.width = int(width);
+    image.height = int(height);
+    Imf::FrameBuffer frame;
+    image.channels.reserve(std::size_t(nch));
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+      if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
+        throw Error(fmt::format("{}: channel {} is subsampled ({}x{}); not supported", path, c.name(),
+                                c.channel().xSampling, c.channel().ySampling));
+      image.channels.emplace_back(c.name(), Plane(image.width, image.height));
+      // Slice::Make offsets the base pointer by the data window's origin without pointer overflow.
+      frame.insert(c.name(), Imf::Slice::Make(Imf::FLOAT, image.channels.back().second.data.data(), dw, sizeof(float),
+                                              std::size_t(width) * sizeof(float)));
     }
+    try {
+      Imf::InputPart part(file, 0);
+      part.setFrameBuffer(frame);
+      part.readPixels(dw.min.y, dw.max.y);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}: cannot read pixels (truncated or corrupt?): {}", path, e.what()));
+    }
+    for (auto a = header.begin(); a != header.end(); ++a) {
+      const std::string name = a.name();
+      if (IsStructuralAttribute(name)) continue;
+      const Imf::Attribute& attr = a.attribute();
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&attr)) {
+        image.stringAttributes[name] = s->value();
+      } else if (const auto* f = dynamic_cast<const Imf::FloatAttribute*>(&attr)) {
+        image.floatAttributes[name] = f->value();
+      } else if (const auto* m = dynamic_cast<const Imf::M44fAttribute*>(&attr)) {
+        std::vector<float> v(16);
+        for (int i = 0; i < 16; ++i) v[std::size_t(i)] = m->value()[i / 4][i % 4];
+        image.matrixAttributes[name] = std::move(v);
+      } else if (const auto* d = dynamic_cast<const Imf::M44dAttribute*>(&attr)) {
+        std::vector<float> v(16);
+        for (int i = 0; i < 16; ++i) v[std::size_t(i)] = float(d->value()[i / 4][i % 4]);
+        image.matrixAttributes[name] = std::move(v);
+      }
+    }
+    return image;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {  // Iex exceptions, and bad_alloc from a corrupt header
+    throw Error(fmt::format("{}: not a readable image: {}", path, e.what()));
   }
-  in->close();
-  return image;
 }
 
 AoImage CropAoImage(const AoImage& image, int x0, int y0, int w, int h) {

@@ -1,17 +1,18 @@
 // texture_loader: reads the alpha channel of an image (file or encoded bytes in memory) through
-// OpenImageIO, for alpha-masked materials. Refuses absurd sizes before allocating.
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+// the OpenImageIO module (ao/core/image_codec.h), for alpha-masked materials. Refuses absurd sizes
+// before allocating.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <memory>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include "ao/core/error.h"
+#include "ao/core/image_codec.h"
 #include "ao/core/loaders.h"
 
 namespace ao {
@@ -23,31 +24,26 @@ constexpr int kMaxTextureSide = 16384;
 
 // Reads subimage 0, MIP level 0 of an opened image. The alpha channel is the one the spec's roles
 // name (spec.alpha_channel); a one-channel image is its own alpha; otherwise alpha is 1.
-AlphaTexture ReadAlpha(OIIO::ImageInput& in, const std::string& name) {
-  const OIIO::ImageSpec& spec = in.spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    throw Error(
-        fmt::format("{}: image has no pixels ({}x{}, {} channels)", name, spec.width, spec.height, spec.nchannels));
-  if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.depth > 1)
-    throw Error(fmt::format("{}: image of {}x{}x{} texels exceeds the {}x{} limit for masks", name, spec.width,
-                            spec.height, spec.depth, kMaxTextureSide, kMaxTextureSide));
+AlphaTexture ReadAlpha(ImageReader& in, const std::string& name) {
+  const int w = in.Width(), h = in.Height(), nch = in.Channels();
+  if (w <= 0 || h <= 0 || nch <= 0)
+    throw Error(fmt::format("{}: image has no pixels ({}x{}, {} channels)", name, w, h, nch));
+  if (w > kMaxTextureSide || h > kMaxTextureSide || in.Depth() > 1)
+    throw Error(fmt::format("{}: image of {}x{}x{} texels exceeds the {}x{} limit for masks", name, w, h, in.Depth(),
+                            kMaxTextureSide, kMaxTextureSide));
   AlphaTexture tex;
   tex.name = name;
-  tex.width = spec.width;
-  tex.height = spec.height;
-  const std::size_t count = std::size_t(spec.width) * std::size_t(spec.height);
-  int channel = spec.alpha_channel;
-  if (channel < 0 || channel >= spec.nchannels) channel = spec.nchannels == 1 ? 0 : -1;
+  tex.width = w;
+  tex.height = h;
+  const std::size_t count = std::size_t(w) * std::size_t(h);
+  int channel = in.AlphaChannel();
+  if (channel < 0 || channel >= nch) channel = nch == 1 ? 0 : -1;
   if (channel < 0) {
     tex.alpha.assign(count, 1.0f);
     return tex;
   }
   tex.alpha.resize(count);
-  if (!in.read_image(0, 0, channel, channel + 1, OIIO::TypeDesc::FLOAT, tex.alpha.data())) {
-    std::string message = in.geterror();
-    if (message.empty()) message = "could not read pixels";
-    throw Error(fmt::format("{}: {}", name, message));
-  }
+  in.ReadChannel(channel, tex.alpha.data());
   // HDR formats can store anything: a non-finite alpha becomes a hole, the rest is clamped.
   for (float& a : tex.alpha) a = std::isfinite(a) ? std::clamp(a, 0.0f, 1.0f) : 0.0f;
   return tex;
@@ -62,7 +58,7 @@ std::string FormatHint(const std::string& name, const unsigned char* data, std::
   if (size >= sizeof(kJpeg) && std::memcmp(data, kJpeg, sizeof(kJpeg)) == 0) return "memory.jpg";
   if (size >= 4 && std::memcmp(data, "\x76\x2f\x31\x01", 4) == 0) return "memory.exr";
   if (size >= 2 && std::memcmp(data, "BM", 2) == 0) return "memory.bmp";
-  const std::string ext = OIIO::Filesystem::extension(name);
+  const std::string ext = std::filesystem::path(name).extension().string();
   if (!ext.empty()) return "memory" + ext;
   return "";
 }
@@ -70,32 +66,18 @@ std::string FormatHint(const std::string& name, const unsigned char* data, std::
 }  // namespace
 
 AlphaTexture LoadAlphaTexture(const std::string& path) {
-  if (!OIIO::Filesystem::is_regular(path)) throw Error(fmt::format("{}: image file not found", path));
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    std::string message = OIIO::geterror();
-    if (message.empty()) message = "cannot read image";
-    throw Error(fmt::format("{}: {}", path, message));
-  }
-  AlphaTexture tex = ReadAlpha(*in, path);
-  in->close();
-  return tex;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(fmt::format("{}: image file not found", path));
+  ImageReader in = ImageReader::OpenFile(path);
+  return ReadAlpha(in, path);
 }
 
 AlphaTexture LoadAlphaTextureFromMemory(const std::string& name, const unsigned char* data, std::size_t size) {
   if (data == nullptr || size == 0) throw Error(fmt::format("{}: image data is empty", name));
   const std::string hint = FormatHint(name, data, size);
   if (hint.empty()) throw Error(fmt::format("{}: unrecognised image format", name));
-  OIIO::Filesystem::IOMemReader reader(data, size);
-  auto in = OIIO::ImageInput::open(hint, nullptr, &reader);
-  if (!in) {
-    std::string message = OIIO::geterror();
-    if (message.empty()) message = "cannot decode image";
-    throw Error(fmt::format("{}: {}", name, message));
-  }
-  AlphaTexture tex = ReadAlpha(*in, name);
-  in->close();
-  return tex;
+  ImageReader in = ImageReader::OpenMemory(name, hint, data, size);
+  return ReadAlpha(in, name);
 }
 
 }  // namespace ao

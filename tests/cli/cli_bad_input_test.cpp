@@ -465,6 +465,28 @@ TEST_F(CliBadExr, AoImagesThroughCompare) {
   }
 }
 
+// The OpenImageIO module (libaoval_oiio.so) is opened only to read or write a PNG: without it,
+// EXR-only work still runs, and a PNG texture is refused with a message naming the module.
+TEST(CliBadInput, MissingImageModule) {
+  const std::string dir = ScratchDir("cli_bad_module");
+  const std::string missing = dir + "/nowhere/libaoval_oiio.so";
+  const std::vector<std::string> env = {"AOVAL_OIIO_MODULE=" + missing};
+  const std::string a = dir + "/a.exr";
+  ASSERT_EQ(RunAoval({"reference", "builtin:plane", "--resolution", "16x12", "--spp", "4", "--out", a}, env).code, 0);
+  const AovalResult metrics = RunAoval({"compare", a, a, "--json", dir + "/m.json"}, env);
+  EXPECT_EQ(metrics.code, 0) << metrics.Describe();
+  WritePng8(dir + "/mask.png", 2, 2, 4, std::vector<std::uint8_t>(16, 255));
+  WriteFile(dir + "/m.mtl", "newmtl a\nmap_d mask.png\n");
+  WriteFile(dir + "/m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl a\nf 1/1 2/1 3/1\n");
+  const std::set<std::string> before = Listing(dir);
+  ExpectRefused(RunAoval({"gbuffer", dir + "/m.obj", "--resolution", "16x12", "--out", dir + "/g.exr"}, env),
+                "gbuffer without the module", "mask.png",
+                {"cannot load " + missing, "PNG/JPEG textures and PNG output need it"}, dir, before);
+  const AovalResult pngs = RunAoval({"compare", a, a, "--out-dir", dir + "/cmp"}, env);
+  EXPECT_EQ(pngs.code, 1) << pngs.Describe();
+  EXPECT_NE(pngs.err.find("cannot load " + missing), std::string::npos) << pngs.err;
+}
+
 // --- Sweep configs, baselines, metrics ------------------------------------------------------------
 
 TEST(CliBadInput, SweepConfigs) {

@@ -1,8 +1,16 @@
 // EXR and G-buffer I/O: round trips, camera in the header, refusal of bad files, atomic writes.
 #include "ao/core/exr_io.h"
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfStringAttribute.h>
+#include <ImfTiledOutputFile.h>
+#include <half.h>
+
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -158,6 +166,93 @@ TEST(ExrIo, AoImageRoundTrip) {
   EXPECT_EQ(r.stdError.data, ao.stdError.data);
   EXPECT_EQ(r.spp.data, ao.spp.data);
   EXPECT_EQ(r.attributes.at("definition"), "hbao");
+}
+
+TEST(ExrIo, AttributesRoundTripAndLayoutAttributesStayOut) {
+  const std::string dir = test::ScratchDir("exr_attributes");
+  ChannelImage img;
+  img.width = 3, img.height = 2;
+  img.Add("Y", Plane(3, 2, 0.5f));
+  img.Add("A.b", Plane(3, 2, -2.0f));
+  img.stringAttributes["aoval:note"] = "with spaces, UTF-8 \xc3\xa9 and \"quotes\"";
+  img.stringAttributes["aoval:empty"] = "";
+  img.floatAttributes["aoval:radius"] = 0.37f;
+  std::vector<float> m(16);
+  for (int i = 0; i < 16; ++i) m[std::size_t(i)] = float(i) - 7.5f;
+  img.matrixAttributes["worldToCamera"] = m;
+  WriteExr(dir + "/a.exr", img);
+  const ChannelImage r = ReadExr(dir + "/a.exr");
+  EXPECT_EQ(r.stringAttributes, img.stringAttributes);
+  EXPECT_EQ(r.floatAttributes, img.floatAttributes);
+  EXPECT_EQ(r.matrixAttributes, img.matrixAttributes);
+  ASSERT_EQ(r.channels.size(), 2u);
+  EXPECT_EQ(r.channels[0].first, "A.b");  // file order: OpenEXR sorts channels by name
+  EXPECT_EQ(r.Find("A.b")->data, img.Find("A.b")->data);
+  EXPECT_EQ(r.Find("Y")->data, img.Find("Y")->data);
+  // Written as ReadExr gives them back (no date or other header of the writer's own): byte-identical.
+  WriteExr(dir + "/b.exr", r);
+  EXPECT_EQ(ReadTextFile(dir + "/a.exr"), ReadTextFile(dir + "/b.exr"));
+}
+
+// What engines write: half-float channels, tiles and a data window that does not start at (0, 0).
+TEST(ExrIo, ReadsHalfFloatTiledFilesWithAnOffsetDataWindow) {
+  const std::string dir = test::ScratchDir("exr_half_tiled");
+  const std::string path = dir + "/engine.exr";
+  const int w = 5, h = 3;
+  const Imath::Box2i dataWindow({10, 20}, {10 + w - 1, 20 + h - 1});
+  Imf::Header header(Imath::Box2i({0, 0}, {31, 31}), dataWindow);
+  header.channels().insert("Y", Imf::Channel(Imf::HALF));
+  header.setTileDescription(Imf::TileDescription(2, 2, Imf::ONE_LEVEL));
+  header.insert("aoval:producer", Imf::StringAttribute("engine"));
+  std::vector<half> px(std::size_t(w * h));
+  for (int i = 0; i < w * h; ++i) px[std::size_t(i)] = half(float(i) / 16.0f);
+  {
+    Imf::TiledOutputFile out(path.c_str(), header);
+    Imf::FrameBuffer frame;
+    frame.insert("Y", Imf::Slice::Make(Imf::HALF, px.data(), dataWindow));
+    out.setFrameBuffer(frame);
+    out.writeTiles(0, out.numXTiles() - 1, 0, out.numYTiles() - 1);
+  }
+  const ChannelImage r = ReadExr(path);
+  EXPECT_EQ(r.width, w);
+  EXPECT_EQ(r.height, h);
+  ASSERT_NE(r.Find("Y"), nullptr);
+  for (int i = 0; i < w * h; ++i) EXPECT_EQ(r.Find("Y")->data[std::size_t(i)], float(i) / 16.0f) << i;
+  EXPECT_EQ(r.stringAttributes.at("aoval:producer"), "engine");
+  EXPECT_EQ(r.stringAttributes.count("compression"), 0u);
+  EXPECT_EQ(r.floatAttributes.count("pixelAspectRatio"), 0u);
+}
+
+TEST(ExrIo, NotAnExrSaysSo) {
+  const std::string dir = test::ScratchDir("exr_not");
+  WriteTextFile(dir + "/text.exr", "this is not an image");
+  try {
+    ReadExr(dir + "/text.exr");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("text.exr: not a readable image"));
+  }
+}
+
+// The point of reading EXRs through OpenEXR: a process that only handles EXRs never maps
+// OpenImageIO (and the ~260 libraries it pulls in).
+std::string ProcessMaps() {
+  std::ifstream maps("/proc/self/maps");
+  return std::string((std::istreambuf_iterator<char>(maps)), std::istreambuf_iterator<char>());
+}
+
+TEST(ExrIo, DoesNotLoadOpenImageIo) {
+  if (ProcessMaps().find("libaoval_oiio") != std::string::npos)
+    GTEST_SKIP() << "an earlier test in this process loaded the module";
+  const std::string dir = test::ScratchDir("exr_no_oiio");
+  AoImage ao;
+  ao.accessibility = Plane(4, 4, 1.0f);
+  WriteAoExr(dir + "/ao.exr", ao);
+  (void)ReadAoExr(dir + "/ao.exr");
+  const std::string text = ProcessMaps();
+  ASSERT_NE(text.find("[stack]"), std::string::npos) << "cannot read /proc/self/maps";
+  EXPECT_EQ(text.find("libOpenImageIO"), std::string::npos);
+  EXPECT_EQ(text.find("libaoval_oiio"), std::string::npos);
 }
 
 }  // namespace

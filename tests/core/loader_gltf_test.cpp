@@ -1,7 +1,6 @@
 // glTF loader tests: small models written by the tests themselves (JSON with base64 data-URI
 // buffers, and .glb files assembled here), checked against hand-computed triangles, world
 // positions, cameras and materials; plus the real 2 Cylinder Engine from ../shared/scenes.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -319,15 +318,7 @@ std::vector<float> WriteMaskPng(const std::string& path) {
     px[4 * k + 3] = std::uint8_t(k * 32 + 7);
     alpha[std::size_t(k)] = float(k * 32 + 7) / 255.0f;
   }
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) {
-    ADD_FAILURE() << "OpenImageIO cannot write " << path;
-    return alpha;
-  }
-  OIIO::ImageSpec spec(4, 2, 4, OIIO::TypeDesc::UINT8);
-  EXPECT_TRUE(out->open(path, spec));
-  EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px.data()));
-  out->close();
+  test::WritePng8(path, 4, 2, 4, px);
   return alpha;
 }
 

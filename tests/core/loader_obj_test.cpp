@@ -1,6 +1,5 @@
 // OBJ/MTL loader and alpha-texture tests: files written by the tests (map_d RGBA mask, vertex
 // compaction, material split, refusals), and the real Crytek Sponza and Stanford bunny.
-#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,11 +21,7 @@ void WriteImage(const std::string& path, int w, int h, int channels) {
   std::vector<std::uint8_t> px(std::size_t(w * h * channels));
   for (int k = 0; k < w * h; ++k)
     for (int c = 0; c < channels; ++c) px[std::size_t(k * channels + c)] = std::uint8_t((k * 29 + c * 5 + 3) % 256);
-  auto out = OIIO::ImageOutput::create(path);
-  ASSERT_TRUE(out != nullptr) << path;
-  ASSERT_TRUE(out->open(path, OIIO::ImageSpec(w, h, channels, OIIO::TypeDesc::UINT8)));
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px.data()));
-  out->close();
+  test::WritePng8(path, w, h, channels, px);
 }
 float Expected(int k, int c) { return float((k * 29 + c * 5 + 3) % 256) / 255.0f; }
 

@@ -1,17 +1,15 @@
 // libFuzzer harness: G-buffer EXR reader (a user's own G-buffer). Must load or throw ao::Error.
 #include <cstdint>
 
-#include <OpenImageIO/imageio.h>
-
 #include "ao/core/error.h"
+#include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/memory.h"
 #include "fuzz_util.h"
 
-// OpenEXR's worker pool costs a thread start-up per file; one thread keeps the fuzzer fast.
+// Decoding in the calling thread keeps the fuzzer fast (no hand-over to OpenEXR's worker pool).
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  OIIO::attribute("threads", 1);
-  OIIO::attribute("exr_threads", 1);
+  ao::SetExrThreads(0);
   // Headers claiming gigapixel images are refused by the budget, as they would be on a small machine.
   ao::SetMemoryLimitBytes(64.0 * 1024 * 1024);
   return 0;

@@ -2,14 +2,29 @@
 #include "support.h"
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "ao/core/image_codec.h"
 
 namespace ao::test {
 
 std::string SharedScenes() { return AO_SHARED_SCENES; }
 std::string SourceDir() { return AO_SOURCE_DIR; }
 std::string AovalExe() { return std::string(AO_BINARY_DIR) + "/tools/aoval/aoval"; }
+
+void WritePng8(const std::string& path, int w, int h, int channels, const std::vector<std::uint8_t>& px) {
+  ASSERT_EQ(px.size(), std::size_t(w) * std::size_t(h) * std::size_t(channels)) << path;
+  // k / 255 converts back to exactly k (OpenImageIO rounds to nearest).
+  std::vector<float> values(px.size());
+  for (std::size_t i = 0; i < px.size(); ++i) values[i] = float(px[i]) / 255.0f;
+  const std::vector<unsigned char> png = EncodePng(values.data(), w, h, channels);
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+  out.close();
+  ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
 
 std::string ScratchDir(const std::string& name) {
   // Under the running test's own folder: ctest -j runs tests of one executable in parallel

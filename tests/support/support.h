@@ -1,7 +1,9 @@
 // Shared test helpers: paths to the source tree and ../shared/scenes, and scratch folders.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace ao::test {
 
@@ -14,5 +16,8 @@ std::string SourceDir();
 std::string ScratchDir(const std::string& name);
 // Path of the aoval executable in the build tree.
 std::string AovalExe();
+// Writes an 8-bit PNG of w x h texels with `channels` interleaved bytes each (`px`, row-major
+// from the top), through the OpenImageIO module. Fails the test on error.
+void WritePng8(const std::string& path, int w, int h, int channels, const std::vector<std::uint8_t>& px);
 
 }  // namespace ao::test

@@ -11,4 +11,4 @@ add_library(ao_report STATIC
   sweep.cpp
 )
 target_include_directories(ao_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ao_report PUBLIC ao_core PRIVATE OpenImageIO::OpenImageIO)
+target_link_libraries(ao_report PUBLIC ao_core)

@@ -1,9 +1,7 @@
-// Colour-mapped error images encoded to PNG in memory with OpenImageIO.
+// Colour-mapped error images encoded to PNG in memory with OpenImageIO, through the module that
+// ao/core/image_codec.h opens on first use.
 #include "ao/report/error_maps.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include <iterator>
 
 #include "ao/core/exr_io.h"
+#include "ao/core/image_codec.h"
 
 namespace ao::report {
 namespace {
@@ -33,43 +32,22 @@ std::vector<float> DivergingKnots() {
 
 constexpr float kInvalidGreyLinear = 0.21586f;  // sRGB 128/255 decoded: neutral mid grey
 
-Bytes EncodePng(const OIIO::ImageBuf& buf) {
-  Bytes bytes;
-  OIIO::Filesystem::IOVecOutput proxy(bytes);
-  auto out = OIIO::ImageOutput::create("png", &proxy);
-  if (!out) throw Error(fmt::format("cannot create a PNG encoder: {}", OIIO::geterror()));
-  OIIO::ImageSpec spec(buf.spec().width, buf.spec().height, buf.spec().nchannels, OIIO::TypeDesc::UINT8);
-  if (!out->open("memory.png", spec) || !out->write_image(OIIO::TypeDesc::FLOAT, buf.localpixels()) || !out->close())
-    throw Error(fmt::format("PNG encoding failed: {}", out->geterror()));
-  return bytes;
-}
-
 // unit in [0,1] per pixel -> colour map (linear) -> invalid grey -> sRGB -> PNG.
 Bytes MapToPng(const Plane& unit, const Mask* valid, bool diverging) {
   const int w = unit.width;
   const int h = unit.height;
   AO_CHECK(w > 0 && h > 0);
-  OIIO::ImageBuf src(OIIO::ImageSpec(w, h, 1, OIIO::TypeDesc::FLOAT));
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) src.setpixel(x, y, &unit(x, y), 1);
-  OIIO::ImageBuf mapped;
-  if (diverging) {
-    const std::vector<float> knots = DivergingKnots();
-    mapped = OIIO::ImageBufAlgo::color_map(src, 0, int(knots.size() / 3), 3, knots);
-  } else {
-    mapped = OIIO::ImageBufAlgo::color_map(src, 0, kAbsColorMap);
-  }
-  if (mapped.has_error()) throw Error(fmt::format("color_map failed: {}", mapped.geterror()));
+  std::vector<float> rgb = diverging ? ColorMap(unit, DivergingKnots()) : ColorMap(unit, std::string(kAbsColorMap));
   if (valid) {
-    const float grey[3] = {kInvalidGreyLinear, kInvalidGreyLinear, kInvalidGreyLinear};
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        if (!(*valid)(x, y)) mapped.setpixel(x, y, grey, 3);
+        if (!(*valid)(x, y)) {
+          float* p = &rgb[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3];
+          p[0] = p[1] = p[2] = kInvalidGreyLinear;
+        }
   }
-  OIIO::ImageBuf srgb;
-  if (!OIIO::ImageBufAlgo::colorconvert(srgb, mapped, "linear", "sRGB"))
-    throw Error(fmt::format("linear -> sRGB conversion failed: {}", srgb.geterror()));
-  return EncodePng(srgb);
+  LinearToSrgb(rgb, w, h);
+  return EncodePng(rgb.data(), w, h, 3);
 }
 
 }  // namespace
@@ -91,14 +69,9 @@ Bytes AbsErrorPng(const Plane& a, const Mask& valid, double scale) {
 
 Bytes AccessibilityPng(const Plane& a) {
   AO_CHECK(a.width > 0 && a.height > 0);
-  OIIO::ImageBuf buf(OIIO::ImageSpec(a.width, a.height, 1, OIIO::TypeDesc::FLOAT));
-  for (int y = 0; y < a.height; ++y) {
-    for (int x = 0; x < a.width; ++x) {
-      const float v = std::clamp(a(x, y), 0.0f, 1.0f);
-      buf.setpixel(x, y, &v, 1);
-    }
-  }
-  return EncodePng(buf);
+  std::vector<float> grey(a.data.size());
+  for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = std::clamp(a.data[i], 0.0f, 1.0f);
+  return EncodePng(grey.data(), a.width, a.height, 1);
 }
 
 Bytes ColourBarPng(bool signedMap, int widthPx, int heightPx) {

@@ -1,4 +1,4 @@
-// Multichannel float EXR I/O (OpenImageIO stays private to the core) and atomic file writing.
+// Multichannel float EXR I/O (OpenEXR, private to the core) and atomic file writing.
 #pragma once
 
 #include <functional>
@@ -11,11 +11,14 @@
 
 namespace ao {
 
-// A set of equally sized named float planes with string/float header attributes.
+// A set of equally sized named float planes with string/float/matrix header attributes. The
+// attributes are the file's own; the ones that describe its layout (channels, compression,
+// dataWindow, displayWindow, lineOrder, pixelAspectRatio, screenWindow*, tiles and the multi-part
+// ones) are neither read nor accepted for writing.
 struct ChannelImage {
   int width = 0;
   int height = 0;
-  std::vector<std::pair<std::string, Plane>> channels;  // in file order
+  std::vector<std::pair<std::string, Plane>> channels;  // in file order (OpenEXR sorts by name)
   std::map<std::string, std::string> stringAttributes;
   std::map<std::string, float> floatAttributes;
   std::map<std::string, std::vector<float>> matrixAttributes;  // 16 floats, Imath row-vector order
@@ -24,12 +27,20 @@ struct ChannelImage {
   void Add(const std::string& name, Plane plane);     // AO_CHECKs the size
 };
 
-// Writes a float EXR (ZIP compression) atomically. Throws ao::Error on failure.
+// Writes a scan-line float EXR (ZIP compression, no date or other header of its own) atomically.
+// Throws ao::Error on failure.
 void WriteExr(const std::string& path, const ChannelImage& image);
 
-// Reads every channel of an EXR (any pixel type, converted to float). Throws ao::Error naming the
-// file when it cannot be opened, is not an image, is empty, or has an absurd size.
+// Reads every channel of an EXR (part 0 of a multi-part file; half, float or uint converted to
+// float; scan lines or tiles, MIP level 0). Throws ao::Error naming the file when it cannot be
+// opened, is not an EXR, is empty, deep, subsampled, truncated, or has an absurd size.
+// Attributes kept: string, float, and 4x4 float (or double, converted) matrices.
 ChannelImage ReadExr(const std::string& path);
+
+// Worker threads OpenEXR uses to (de)compress in later ReadExr/WriteExr calls: 0 = in the calling
+// thread. Default DefaultThreadCount() (what OpenImageIO used before, whatever --threads says).
+// Results do not depend on it. Call before any EXR I/O (the fuzzers do).
+void SetExrThreads(int threads);
 
 // The AO image every AO producer writes: channel Y (accessibility in [0,1]) and, for the
 // reference, `stderr` (standard error of the mean) and `spp` (samples used).
