@@ -445,6 +445,17 @@ Estimate PixelResult(const PixelState& st, const double* sums, int k) {
 // Samples behind a pixel's reported estimate.
 std::int64_t PixelSamples(const PixelState& st, int k) { return st.perReplicate * k + st.pilotSamples; }
 
+// The sample-sequence index of pixel i of a w x h image traced with seedGuardBand g: the inner
+// pixel's index in the unwidened (w - 2g) x (h - 2g) image, and past all of those for band pixels.
+std::uint64_t SequenceIndex(int g, int w, int h, std::size_t i) {
+  if (g == 0) return std::uint64_t(i);
+  const auto wi = std::size_t(w);
+  const int x = int(i % wi), y = int(i / wi);
+  const int w0 = w - 2 * g, h0 = h - 2 * g;
+  if (x >= g && y >= g && x < g + w0 && y < g + h0) return std::uint64_t(y - g) * std::uint64_t(w0) + std::uint64_t(x - g);
+  return std::uint64_t(w0) * std::uint64_t(h0) + std::uint64_t(i);
+}
+
 RoundRule MakeRule(const ReferenceSettings& s) {
   return {RoundUp(s.spp, s.replicates), s.EffectiveMinSpp(), s.FloorSpp(), PilotStopFactor(s.replicates)};
 }
@@ -464,6 +475,7 @@ void ReferenceSettings::Validate() const {
   if (!(timeBudgetS >= 0.0) || !std::isfinite(timeBudgetS))
     throw Error(fmt::format("reference: time_budget {} s must be >= 0 and finite", timeBudgetS));
   if (minSpp < 0) throw Error(fmt::format("reference: min_spp {} must be >= 0", minSpp));
+  if (seedGuardBand < 0) throw Error(fmt::format("reference: seed guard band {} must be >= 0", seedGuardBand));
 }
 
 std::int64_t ReferenceSettings::EffectiveMinSpp() const {
@@ -484,6 +496,52 @@ std::int64_t ReferenceSettings::FloorSpp() const {
   return std::max(EffectiveMinSpp(), RoundUp(derived, batchSpp));
 }
 
+namespace {
+
+// The round log's entry: RMS standard error and mean samples of every non-sky pixel's estimate as
+// it stands, summed per fixed chunk and then in chunk order (the same value for any thread count).
+ReferenceStats::Round RoundSummary(const std::vector<PixelState>& state, const std::vector<double>& sums,
+                                   const PrimaryHits& hits, int k, double timeMs, std::int64_t rays) {
+  const auto count = std::int64_t(state.size());
+  constexpr std::int64_t kGrain = 4096;
+  const std::int64_t chunks = ChunkCount(0, count, kGrain);
+  std::vector<double> var(std::size_t(chunks), 0.0), spp(std::size_t(chunks), 0.0);
+  std::vector<std::int64_t> lit(std::size_t(chunks), 0);
+  ParallelFor(0, count, kGrain, [&](std::int64_t b, std::int64_t e) {
+    double v = 0.0, n = 0.0;
+    std::int64_t l = 0;
+    for (std::int64_t i = b; i < e; ++i) {
+      if (hits.hits[std::size_t(i)].IsSky()) continue;
+      const PixelState& ps = state[std::size_t(i)];
+      const Estimate est = PixelResult(ps, &sums[std::size_t(i) * std::size_t(k)], k);
+      v += est.stdError * est.stdError;
+      n += double(PixelSamples(ps, k));
+      ++l;
+    }
+    const auto c = std::size_t(b / kGrain);
+    var[c] = v;
+    spp[c] = n;
+    lit[c] = l;
+  });
+  double v = 0.0, n = 0.0;
+  std::int64_t l = 0;
+  for (std::size_t c = 0; c < var.size(); ++c) {
+    v += var[c];
+    n += spp[c];
+    l += lit[c];
+  }
+  ReferenceStats::Round r;
+  r.timeMs = timeMs;
+  r.raysTraced = rays;
+  if (l > 0) {
+    r.rmsStderr = std::sqrt(v / double(l));
+    r.meanSpp = n / double(l);
+  }
+  return r;
+}
+
+}  // namespace
+
 ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
                                  const ReferenceSettings& settings, Progress* progress) {
   settings.Validate();
@@ -491,11 +549,15 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
       hits.hits.size() != std::size_t(hits.width) * std::size_t(hits.height))
     throw Error(fmt::format("reference: primary hits {}x{} do not match the camera's {}x{}", hits.width,
                             hits.height, camera.width, camera.height));
+  if (2 * settings.seedGuardBand >= std::min(hits.width, hits.height))
+    throw Error(fmt::format("reference: seed guard band {} leaves no inner pixel of the {}x{} image",
+                            settings.seedGuardBand, hits.width, hits.height));
   const RayScene::Impl& impl = scene.GetImpl();
   const int k = settings.replicates;
   const RoundRule rule = MakeRule(settings);
   const Sampler sampler(impl, settings);
   const int w = hits.width, h = hits.height;
+  const int g = settings.seedGuardBand;
   const std::size_t count = hits.hits.size();
 
   std::vector<PixelState> state(count);
@@ -520,7 +582,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
       std::int64_t rays = 0;
       for (std::int64_t a = b; a < e; ++a) {
         const auto i = std::size_t(active[std::size_t(a)]);
-        rays += AdvancePixel(sampler, settings, rule, hits.hits[i], std::uint64_t(i), state[i],
+        rays += AdvancePixel(sampler, settings, rule, hits.hits[i], SequenceIndex(g, w, h, i), state[i],
                              &sums[i * std::size_t(k)]);
       }
       chunkRays[std::size_t(b / kPixelGrain)] = rays;
@@ -528,6 +590,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     });
     for (std::int64_t r : chunkRays) st.raysTraced += r;  // integer sums: order-free, done in order anyway
     ++st.rounds;
+    st.roundLog.push_back(RoundSummary(state, sums, hits, k, NowMs() - t0, st.raysTraced));
     std::vector<std::int64_t> next;
     next.reserve(active.size());
     for (std::int64_t i : active)
@@ -592,8 +655,8 @@ PixelEstimate ComputeReferencePixel(const RayScene& scene, const PrimaryHits& hi
   PixelState st;
   const RoundRule rule = MakeRule(settings);
   DenormalsFlushed ftz;
-  while (!st.done)
-    out.raysTraced += AdvancePixel(sampler, settings, rule, hit, std::uint64_t(i), st, sums.data());
+  const std::uint64_t index = SequenceIndex(settings.seedGuardBand, hits.width, hits.height, i);
+  while (!st.done) out.raysTraced += AdvancePixel(sampler, settings, rule, hit, index, st, sums.data());
   scene.GetImpl().ThrowIfDeviceError("tracing AO rays");
   const Estimate e = PixelResult(st, sums.data(), k);
   out.accessibility = e.accessibility;
@@ -613,7 +676,7 @@ RawAoRays GenerateAoRays(const RayScene& scene, const PrimaryHits& hits, const R
     const PrimaryHit& hit = hits.hits[i];
     if (hit.IsSky()) continue;
     sampler.Generate(
-        hit, std::uint64_t(i), 0, 0, perReplicate,
+        hit, SequenceIndex(settings.seedGuardBand, hits.width, hits.height, i), 0, 0, perReplicate,
         [&](const float* dx, const float* dy, const float* dz, const float* far, int lanes, const int*) {
           for (int l = 0; l < 16; ++l) {  // padded to whole packets, as the reference traces them
             out.ox.push_back(hit.aoOrigin.x);

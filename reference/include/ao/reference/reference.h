@@ -50,6 +50,11 @@ struct ReferenceSettings {
   SamplerKind sampler = SamplerKind::kOwenSobol;  // default Owen-Sobol
   FalloffQuery falloffQuery = FalloffQuery::kIntersect;  // default intersect: on Sponza it reaches a
                                                          // target in 0.7x the time of kOcclusion (README)
+  int seedGuardBand = 0;  // default 0; >= 0 px: the traced image is an image widened by this many
+                          // pixels a side (Camera::WithGuardBand); pixel (x, y) then draws the
+                          // sample sequences of pixel (x - g, y - g) of the unwidened image, so the
+                          // two references are paired (their difference has no seed noise where the
+                          // geometry agrees); the band's own pixels draw sequences no inner pixel uses
 
   // Throws ao::Error naming the field when a value is out of range.
   void Validate() const;
@@ -75,6 +80,17 @@ struct ReferenceStats {
   double meanSpp = 0.0;             // over non-sky pixels
   int rounds = 0;
   bool timeBudgetReached = false;
+  // After every round: the wall time since sampling began, the rays so far, and the RMS over non-sky
+  // pixels of the standard error of the estimate as it stood then. The estimator is unbiased, so
+  // that RMS standard error is its RMS error to the truth: the reference's own time-versus-error
+  // curve (timeMs is the only machine-dependent field).
+  struct Round {
+    double timeMs = 0.0;
+    std::int64_t raysTraced = 0;
+    double meanSpp = 0.0;
+    double rmsStderr = 0.0;
+  };
+  std::vector<Round> roundLog;
 };
 
 struct ReferenceResult {
