@@ -12,6 +12,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   clang libclang-rt-14-dev  # libFuzzer harnesses and sanitizer runtime
   slurm-wlm munge           # tests/cluster: a one-node Slurm started by the test itself
+  chromium fonts-dejavu-core  # tests/report: report.html rendered headless (plot text sized for DejaVu Sans)
 )
 
 missing=()

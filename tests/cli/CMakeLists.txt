@@ -12,3 +12,5 @@ ao_add_gtest(cli_determinism_test KIND determinism SOURCES cli_determinism_test.
 add_dependencies(cli_determinism_test aoval)
 # Manifest -> settings resolution (tools/aoval/settings.h), linked directly: no process started.
 ao_add_gtest(settings_test KIND unit SOURCES settings_test.cpp LIBS aoval_settings ao_core)
+# The error budget (tools/aoval/budget_run.h + ao/report/budget.h), linked directly.
+ao_add_gtest(budget_test KIND statistical SOURCES budget_test.cpp LIBS aoval_settings ao_report ao_test_support)

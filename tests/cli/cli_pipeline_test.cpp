@@ -105,6 +105,32 @@ TEST(CliPipeline, DepthLayerReferenceWithGuardBand) {
   // ~0.003 / sqrt(3072 pixels): far outside noise.
   EXPECT_LT(sumGuard, sumScene);
   EXPECT_LT(sumGuard, sumLayer);
+  // An engine's G-buffer alone gives the same depth-layer truth: `aoval gbuffer` writes what an
+  // engine would (depth, normals, camera, the AO radius), and the layer is meshed from it. The
+  // camera's matrix is stored as floats, so a grazing ray may end differently on a few pixels.
+  {
+    const AovalResult g =
+        RunAoval({"gbuffer", "builtin:halo", "--resolution", "64x48", "--out", dir + "/engine_gbuffer.exr"});
+    ASSERT_EQ(g.code, 0) << g.Describe();
+    const AovalResult e = RunAoval({"reference", dir + "/engine_gbuffer.exr", "--occluders", "depth-layer", "--spp",
+                                    "64", "--out", dir + "/engine_layer.exr"});
+    ASSERT_EQ(e.code, 0) << e.Describe();
+    const AoImage engine = ReadAoExr(dir + "/engine_layer.exr");
+    ASSERT_EQ(engine.accessibility.data.size(), layer.accessibility.data.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < layer.accessibility.data.size(); ++i)
+      differ += std::abs(engine.accessibility.data[i] - layer.accessibility.data[i]) > 1e-5f;
+    EXPECT_LE(differ, layer.accessibility.data.size() / 100) << "pixels that differ by more than float rounding";
+    // Without a scene there is nothing else to trace or to widen.
+    for (const std::vector<std::string>& bad :
+         {std::vector<std::string>{"reference", dir + "/engine_gbuffer.exr", "--out", dir + "/x.exr"},
+          {"reference", dir + "/engine_gbuffer.exr", "--occluders", "depth-layer", "--guard-band", "4", "--out",
+           dir + "/x.exr"}}) {
+      const AovalResult b = RunAoval(bad);
+      EXPECT_EQ(b.code, 1) << b.Describe();
+      EXPECT_NE(b.err.find("engine_gbuffer.exr"), std::string::npos) << b.err;
+    }
+  }
   // --guard-band needs the depth layer; an unknown occluder set is named.
   AovalResult r = RunAoval({"reference", "builtin:halo", "--guard-band", "4", "--out", dir + "/x.exr"});
   EXPECT_EQ(r.code, 1) << r.Describe();
@@ -123,7 +149,10 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
   ASSERT_EQ(r.code, 0) << r.Describe();
   EXPECT_FALSE(HasSanitizerReport(r.err)) << r.err;
   for (const char* f : {"run.json", "report.html", "summary.md", "gbuffer.exr", "hbao.exr", "reference_hbao.exr",
-                        "reference_cosine.exr"})
+                        "reference_cosine.exr", "sweep.json", "budget_reference_layer.exr",
+                        "budget_reference_guard.exr", "budget/budget.json", "budget/thickness.png",
+                        "budget/off_screen.exr", "budget/model.png", "budget/sampling.png", "budget/resolution.png",
+                        "budget/filtering.png", "budget/definition.png"})
     EXPECT_TRUE(fs::is_regular_file(fs::path(out) / f)) << f;
   int metrics = 0;
   for (const auto& e : fs::directory_iterator(fs::path(out) / "compare")) {
@@ -141,6 +170,18 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
   ASSERT_NE(own, std::string::npos);
   ASSERT_NE(other, std::string::npos);
   EXPECT_LT(own, other);
+  // It opens with the error budget, then the time-versus-error plot, then the comparisons; the
+  // records carry the budget (run.json, the decomposed comparison's metrics.json, summary.md).
+  const std::size_t budget = page.find("id=\"budget\""), sweep = page.find("id=\"sweep\"");
+  ASSERT_NE(budget, std::string::npos);
+  ASSERT_NE(sweep, std::string::npos);
+  EXPECT_LT(budget, sweep);
+  EXPECT_LT(sweep, page.find("<h2>Summary</h2>"));
+  EXPECT_TRUE(ReadJson(out + "/run.json").contains("budget"));
+  EXPECT_TRUE(ReadJson(out + "/compare/hbao-vs-reference_hbao/metrics.json").contains("budget"));
+  std::ifstream md(out + "/summary.md");
+  const std::string summary((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(summary.find("Error budget"), std::string::npos);
   int jsonFiles = 0;
   for (const auto& e : fs::recursive_directory_iterator(out))
     if (e.path().extension() == ".json") ExpectCleanJsonFile(e.path().string()), ++jsonFiles;
@@ -154,6 +195,17 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
   EXPECT_GT(radius->second, 0.0f);
   // Nothing else beside the folder: no temporary results folder survives a successful run.
   EXPECT_EQ(Listing(dir), (std::set<std::string>{"results", "run_record.json"}));
+  // --no-budget: no budget folder, no depth-layer references, no budget section. An infinite
+  // radius (no number in JSON) still gives clean records.
+  const AovalResult nb = RunAoval({"run", "builtin:plane", "--resolution", "16x12", "--spp", "8", "--repeats", "1",
+                                   "--radius", "inf", "--no-budget", "--out", out});
+  ASSERT_EQ(nb.code, 0) << nb.Describe();
+  EXPECT_FALSE(fs::exists(fs::path(out) / "budget"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "budget_reference_layer.exr"));
+  std::ifstream html2(out + "/report.html");
+  const std::string page2((std::istreambuf_iterator<char>(html2)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(page2.find("id=\"budget\""), std::string::npos);
+  EXPECT_FALSE(ReadJson(out + "/run.json").contains("budget"));
 }
 
 // A failing run leaves an earlier results folder as it was and no temporary folder beside it;

@@ -58,7 +58,12 @@ bool HasSanitizerReport(const std::string& err) {
   return err.find("Sanitizer") != std::string::npos || err.find("runtime error:") != std::string::npos;
 }
 
-AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env, double timeoutS) {
+namespace {
+
+// posix_spawn of argStore[0] with `env` merged into this process's environment; `ownGroup` puts
+// the child in a new process group, killed as a whole on timeout.
+AovalResult Spawn(std::vector<std::string> argStore, const std::vector<std::string>& env, double timeoutS,
+                  bool ownGroup) {
   // Unique capture files per call: tests in one executable run one after another, but several
   // CTest processes share the scratch root.
   static int counter = 0;
@@ -68,9 +73,6 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
   const fs::path capture = root / ("capture-" + std::to_string(getpid()) + "-" + std::to_string(counter++));
   const std::string outPath = capture.string() + ".out", errPath = capture.string() + ".err";
 
-  std::vector<std::string> argStore;
-  argStore.push_back(AovalExe());
-  argStore.insert(argStore.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argStore) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -78,11 +80,10 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
   std::vector<std::string> envStore;
   for (char** e = environ; *e; ++e) {
     const std::string kv = *e;
-    bool overridden = kv.rfind("AOVAL_NO_PROGRESS=", 0) == 0;
+    bool overridden = false;
     for (const std::string& add : env) overridden |= kv.substr(0, kv.find('=') + 1) == add.substr(0, add.find('=') + 1);
     if (!overridden) envStore.push_back(kv);
   }
-  envStore.push_back("AOVAL_NO_PROGRESS=1");
   envStore.insert(envStore.end(), env.begin(), env.end());
   std::vector<char*> envp;
   for (std::string& e : envStore) envp.push_back(e.data());
@@ -93,9 +94,16 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, 2, errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  if (ownGroup) {
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);  // a new group whose id is the child's pid
+  }
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argStore[0].c_str(), &actions, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&pid, argStore[0].c_str(), &actions, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
   AovalResult r;
   if (rc != 0) {
     r.err = std::string("posix_spawn failed: ") + std::strerror(rc);
@@ -108,7 +116,7 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
     if (w == pid) break;
     if (w < 0 && errno != EINTR) break;
     if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);  // only the child this call started
+      kill(ownGroup ? -pid : pid, SIGKILL);  // only the child this call started (and its group)
       waitpid(pid, &status, 0);
       r.timedOut = true;
       break;
@@ -123,6 +131,41 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
   fs::remove(outPath, ec);
   fs::remove(errPath, ec);
   return r;
+}
+
+}  // namespace
+
+AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env, double timeoutS) {
+  std::vector<std::string> argStore{AovalExe()};
+  argStore.insert(argStore.end(), args.begin(), args.end());
+  std::vector<std::string> envAll{"AOVAL_NO_PROGRESS=1"};
+  envAll.insert(envAll.end(), env.begin(), env.end());
+  return Spawn(std::move(argStore), envAll, timeoutS, false);
+}
+
+AovalResult RunProgram(const std::vector<std::string>& argv, const std::vector<std::string>& env, double timeoutS) {
+  if (argv.empty()) {
+    AovalResult r;
+    r.err = "RunProgram: empty argv";
+    return r;
+  }
+  return Spawn(argv, env, timeoutS, true);
+}
+
+std::string FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::string rest = path;
+  while (true) {
+    const std::size_t colon = rest.find(':');
+    const std::string dir = rest.substr(0, colon);
+    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && access(candidate.c_str(), X_OK) == 0) return candidate.string();
+    if (colon == std::string::npos) break;
+    rest = rest.substr(colon + 1);
+  }
+  return "";
 }
 
 }  // namespace ao::test

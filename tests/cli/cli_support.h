@@ -23,6 +23,15 @@ struct AovalResult {
 AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                      double timeoutS = 120.0);
 
+// Runs any program: `argv[0]` is its path (no PATH search, no shell), `env` adds or replaces
+// NAME=VALUE pairs of this process's environment. The child gets a process group of its own, and
+// on timeout the whole group is killed, so helpers it started (a browser's renderers) go too.
+AovalResult RunProgram(const std::vector<std::string>& argv, const std::vector<std::string>& env = {},
+                       double timeoutS = 120.0);
+
+// The first executable `name` in a folder of $PATH, or "" when there is none.
+std::string FindOnPath(const std::string& name);
+
 // Files and folders directly in `dir` (names only), so a test can assert that a failed run left
 // nothing behind: no output, no temporary.
 std::set<std::string> Listing(const std::string& dir);

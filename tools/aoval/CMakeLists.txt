@@ -1,6 +1,6 @@
 # The aoval command-line tool: one file per subcommand.
 # Manifest-to-settings resolution, shared by the commands and the cross-module tests.
-add_library(aoval_settings STATIC settings.cpp)
+add_library(aoval_settings STATIC settings.cpp budget_run.cpp)
 target_include_directories(aoval_settings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aoval_settings PUBLIC ao_core ao_reference ao_hbao)
 

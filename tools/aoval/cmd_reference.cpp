@@ -2,6 +2,7 @@
 // JSON record; `--debug-pixel x,y` recomputes one pixel and prints its estimate and error.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include <fmt/format.h>
@@ -49,7 +50,10 @@ std::array<int, 2> ParsePixel(const std::string& text) {
 void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<ReferenceArgs>();
   CLI::App* sub = app.add_subcommand("reference", "Ray-trace the AO ground truth of SCENE (EXR channels Y, stderr, spp)");
-  sub->add_option("SCENE", a->scene, "Manifest (.json), model (.gltf/.glb/.obj) or builtin:NAME?k=v")->required();
+  sub->add_option("SCENE", a->scene,
+                  "Manifest (.json), model (.gltf/.glb/.obj), builtin:NAME?k=v, or an engine's G-buffer (.exr, with "
+                  "--occluders depth-layer: the depth-layer truth of its own depth)")
+      ->required();
   auto* oOut = sub->add_option("--out", a->out, "Output EXR (Y = accessibility, stderr, spp)");
   sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
   auto* oDef = sub->add_option("--definition", a->definition,
@@ -86,7 +90,27 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double t0 = NowMs();
       std::optional<std::array<int, 2>> res;
       if (!a->resolution.empty()) res = ParseResolution(a->resolution);
-      const ResolvedScene resolved = ResolveScene(ManifestFromArgument(a->scene), res);
+      // An engine's own G-buffer (an EXR): its depth layer is the only scene there is.
+      const bool engine = std::filesystem::path(a->scene).extension() == ".exr";
+      std::optional<GBuffer> engineGBuffer;
+      ResolvedScene resolved;
+      if (engine) {
+        if (a->occluders != "depth-layer")
+          throw Error(fmt::format("{}: a G-buffer has no scene to trace; use --occluders depth-layer", a->scene));
+        if (a->guardBand > 0) throw Error(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
+        if (!a->resolution.empty()) throw Error(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
+        engineGBuffer = ReadGBuffer(a->scene);
+        if (!oRadius->count() && !engineGBuffer->aoRadiusWorld)
+          throw Error(fmt::format("{}: the G-buffer records no AO radius (aoval:aoRadius); pass --radius R in its "
+                                  "world units",
+                                  a->scene));
+        resolved.camera = engineGBuffer->camera;
+        resolved.scene.source = a->scene;
+        resolved.defaultRadiusWorld =
+            oRadius->count() ? ParseRadiusText(a->radius, "--radius") : *engineGBuffer->aoRadiusWorld;
+      } else {
+        resolved = ResolveScene(ManifestFromArgument(a->scene), res);
+      }
       const Manifest& m = resolved.manifest;
       // Primary hits (~16 floats), per-pixel sampler state and error bars, the AO image with
       // stderr and spp: 64 floats a pixel bound them, as for `aoval run`.
@@ -138,8 +162,9 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       s.Validate();
 
       const double tLoad = NowMs();
-      RayScene rays(resolved.scene, m.effects, ViewFrameCentre(resolved.scene, resolved.camera));
-      EffectsUsed effects = rays.Effects();
+      std::optional<RayScene> sceneRays;
+      if (!engine) sceneRays.emplace(resolved.scene, m.effects, ViewFrameCentre(resolved.scene, resolved.camera));
+      EffectsUsed effects = engine ? EffectsUsed{} : sceneRays->Effects();
       effects.shadingNormals = def.normals == NormalSource::kShading;
       const double tBuild = NowMs();
       const Camera& cam = resolved.camera;
@@ -178,9 +203,9 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         hits.width = cam.width;
         hits.height = cam.height;
         hits.hits.assign(std::size_t(cam.width) * std::size_t(cam.height), PrimaryHit{});
-        const PrimaryHit hit = TracePrimary(rays, cam, x, y);
+        const PrimaryHit hit = TracePrimary(*sceneRays, cam, x, y);
         hits.hits[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = hit;
-        const PixelEstimate e = ComputeReferencePixel(rays, hits, x, y, s);
+        const PixelEstimate e = ComputeReferencePixel(*sceneRays, hits, x, y, s);
         fmt::print("pixel ({}, {}) of {}x{}: {}\n", x, y, cam.width, cam.height, def.Describe());
         if (hit.IsSky()) {
           fmt::print("  sky: A = 1, stderr 0, spp 0\n");
@@ -213,12 +238,15 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (depthLayer) {
         CheckMemory(64.0 * 4.0 * double(traced.width) * double(traced.height),
                     fmt::format("{}: {}x{} depth-layer reference", a->scene, traced.width, traced.height));
-        const GBuffer g = RenderGBuffer(rays, traced, GBufferOptions{def.normals == NormalSource::kShading});
+        const GBuffer g = engine ? *engineGBuffer
+                                 : RenderGBuffer(*sceneRays, traced, GBufferOptions{def.normals == NormalSource::kShading});
+        if (def.normals == NormalSource::kShading && g.snx.data.empty())
+          throw Error(fmt::format("{}: the shading-normal definition needs the G-buffer's Ns channels", a->scene));
         layerScene.emplace(DepthLayerScene(g));
         layer.emplace(*layerScene, EffectsSpec{}, ViewFrameCentre(*layerScene, traced));
         hits = DepthLayerHits(*layer, g);
       } else {
-        RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+        RenderGBuffer(*sceneRays, cam, GBufferOptions{}, &hits);
       }
       const double tPrimary = NowMs();
       std::int64_t lit = 0;
@@ -228,7 +256,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       ReferenceResult r;
       {
         Progress progress("reference", lit * maxRounds);
-        r = ComputeReference(depthLayer ? *layer : rays, hits, traced, s, &progress);
+        r = ComputeReference(depthLayer ? *layer : *sceneRays, hits, traced, s, &progress);
       }
       if (depthLayer) {
         r.image = CropAoImage(r.image, a->guardBand, a->guardBand, cam.width, cam.height);

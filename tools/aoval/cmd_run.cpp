@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <unistd.h>
 
@@ -23,10 +24,12 @@
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
 #include "ao/reference/reference.h"
+#include "ao/report/budget.h"
 #include "ao/report/compare.h"
 #include "ao/report/layout.h"
 #include "ao/report/report.h"
 #include "ao/report/sweep.h"
+#include "budget_run.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -43,6 +46,7 @@ struct RunArgs {
   std::uint64_t seed = 0;
   int repeats = 5;
   bool seedSet = false;
+  bool noBudget = false;
 };
 
 // Refuses to replace a folder that is not an earlier aoval results folder.
@@ -81,6 +85,8 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--simd", a->simd, "HBAO SIMD target: auto | scalar | sse4 | avx2 | avx3");
   sub->add_option("--repeats", a->repeats, "Timed HBAO runs after one warm-up (median and spread recorded)")
       ->check(CLI::Range(1, 1000));
+  sub->add_flag("--no-budget", a->noBudget,
+               "Skip the error budget (depth-layer references and HBAO variants; on by default)");
   sub->add_option("--baseline", a->baseline, "Baseline JSON: adds the regression gate (exit 3 on a regression)")
       ->check(CLI::ExistingFile);
   sub->callback([a, &global, &run, oRadius, oSpp, oTarget, oBudget, oSeed] {
@@ -272,6 +278,127 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                                       all.mae, all.bias, all.ssim));
       }
       rec["comparisons"] = comparisons;
+
+      // 5. The error budget (DESIGN.md §8): why HBAO differs from R_scene(hbao).
+      double budgetMs = 0.0;
+      if (!a->noBudget) {
+        const double tb = NowMs();
+        double se2 = 0.0;
+        std::int64_t litPx = 0;
+        for (std::size_t i = 0; i < gbuffer.id.data.size(); ++i)
+          if (gbuffer.id.data[i] >= 0) se2 += double(refs[0].result.image.stdError.data[i]) * refs[0].result.image.stdError.data[i], ++litPx;
+        const double rmsSe = litPx > 0 ? std::sqrt(se2 / double(litPx)) : 0.0;
+        const BudgetRun br = RunBudget(rays, gbuffer, gopt, hs, refs[0].settings, rmsSe);
+        report::BudgetInputs bi;
+        bi.sceneRef = &refs[0].result.image;
+        bi.guardRef = &br.guard.image;
+        bi.layerRef = &br.layer.image;
+        bi.converged = &br.converged.accessibility;
+        bi.raw = &br.raw.accessibility;
+        bi.resolution = &br.resolution.accessibility;
+        bi.final = &hbImage.accessibility;
+        bi.cosineRef = &refs[1].result.image;
+        const report::Budget budget = report::ComputeBudget(bi, gbuffer, cs.regions);
+        nlohmann::json levels = nlohmann::json::array();
+        for (const ConvergenceLevel& l : br.levels)
+          levels.push_back({{"directions", l.directions}, {"steps", l.steps}, {"rms_change", l.rmsChange}});
+        WriteAoExr(file("budget_reference_layer.exr"), br.layer.image);
+        WriteAoExr(file("budget_reference_guard.exr"), br.guard.image);
+        budgetMs = NowMs() - tb;
+        const nlohmann::json extra = {
+            {"method", "hbao"},
+            {"guard_band_px", br.guardBandPx},
+            {"converged", {{"levels", levels},
+                           {"tolerance", br.tolerance},
+                           {"within_tolerance", br.convergedWithinTolerance},
+                           {"directions", br.convergedSettings.directions},
+                           {"steps", br.convergedSettings.steps}}},
+            {"references", {{"spp", br.layerSettings.spp},
+                            {"stderr_target", br.layerSettings.stderrTarget},
+                            {"layer", {{"file", "budget_reference_layer.exr"},
+                                       {"rays_traced", br.layer.stats.raysTraced},
+                                       {"mean_stderr", br.layer.stats.meanStderr}}},
+                            {"guard", {{"file", "budget_reference_guard.exr"},
+                                       {"traced_pixels", br.guardTracedPixels},
+                                       {"rays_traced", br.guard.stats.raysTraced},
+                                       {"mean_stderr", br.guard.stats.meanStderr}}}}},
+            {"timings_ms", {{"layer_reference", br.layerMs}, {"guard_reference", br.guardMs}, {"hbao_variants", br.hbaoMs},
+                            {"total", budgetMs}}}};
+        const nlohmann::json bj = report::WriteBudget((tmp / report::kBudgetDir).string(), budget, extra, cs.signedScale);
+        rec["budget"] = bj;
+        // The comparison the budget decomposes carries it too.
+        const fs::path mpath = tmp / report::kCompareDir / "hbao-vs-reference_hbao" / report::kMetricsFile;
+        nlohmann::json mj = ReadJson(mpath.string());
+        mj["budget"] = bj;
+        WriteJson(mpath.string(), mj);
+        const report::BudgetRegion& all = budget.regions.front();
+        std::string line = "  budget (all):";
+        for (std::size_t c = 0; c < all.components.size(); ++c)
+          line += fmt::format(" {} {:.4f}", report::BudgetComponents()[c].key, all.components[c].rmse);
+        summary.push_back(line + fmt::format("  (RMS; guard band {} px, converged at {}x{})", br.guardBandPx,
+                                             br.convergedSettings.directions, br.convergedSettings.steps));
+      }
+
+      // 6. What accuracy costs in time: a small HBAO ladder (directions at the run's steps) and the
+      // reference's own rounds, error to the truth (noise-aware), as sweep.json.
+      {
+        report::SweepConfig sc;
+        sc.scene = a->scene;
+        sc.definition = "hbao";
+        sc.metric = "noise_aware_rmse";
+        sc.source = {{"source", "aoval run: its HBAO direction ladder and the reference's rounds"}};
+        std::vector<int> ladder = {2, 4, 6, 8, 16};
+        if (std::find(ladder.begin(), ladder.end(), hs.directions) == ladder.end()) ladder.push_back(hs.directions);
+        std::sort(ladder.begin(), ladder.end());
+        std::vector<nlohmann::json> records;
+        int index = 0;
+        for (int d : ladder) {
+          HbaoSettings ls = hs;
+          ls.directions = d;
+          HbaoTimingSeries lt;
+          const HbaoResult lr = RunHbaoTimed(gbuffer, ls, 1, a->repeats, lt);
+          AoImage li;
+          li.accessibility = lr.accessibility;
+          report::CompareLabels ll;
+          const report::Comparison lc = report::Compare(li, refs[0].result.image, &gbuffer, cs, ll);
+          report::SweepPoint p;
+          p.index = index++;
+          p.kind = "hbao";
+          p.radius = std::isfinite(hs.radiusWorld) ? hs.radiusWorld : 0.0;  // 0: the scene's (JSON has no inf)
+          p.angleBiasDeg = hs.angleBiasRad * 180.0 / std::numbers::pi;
+          p.directions = d;
+          p.steps = hs.steps;
+          p.resolution = Name(hs.resolution);
+          p.blur = hs.blurRadius > 0;
+          nlohmann::json r = report::PointJson(p);
+          const auto [med, spread] = report::MedianAndSpread(lt.total);
+          const report::ErrorStats& st = lc.All().stats;
+          r["time_ms"] = med;
+          r["time_ms_spread"] = spread;
+          r["rmse"] = st.rmse;
+          r["noise_aware_mse"] = st.noiseAwareMse;
+          r["noise_aware_rmse"] = std::sqrt(std::max(0.0, st.noiseAwareMse));
+          records.push_back(r);
+        }
+        // The reference's rounds: unbiased, so its RMS standard error is its RMS error to the truth.
+        for (const ReferenceStats::Round& round : refs[0].result.stats.roundLog) {
+          report::SweepPoint p;
+          p.index = index++;
+          p.kind = "reference";
+          p.radius = std::isfinite(hs.radiusWorld) ? hs.radiusWorld : 0.0;  // 0: the scene's (JSON has no inf)
+          p.angleBiasDeg = hs.angleBiasRad * 180.0 / std::numbers::pi;
+          p.spp = std::int64_t(std::llround(round.meanSpp));
+          nlohmann::json r = report::PointJson(p);
+          r["time_ms"] = (tPrimary - tLoad) + round.timeMs;  // BVH and primary rays included
+          r["time_ms_spread"] = 0.0;
+          r["noise_aware_rmse"] = round.rmsStderr;
+          r["noise_aware_mse"] = round.rmsStderr * round.rmsStderr;
+          r["rays_traced"] = round.raysTraced;
+          records.push_back(r);
+        }
+        const nlohmann::json sweep = report::AssembleSweep(sc, records, nlohmann::json::object(), {0, 1}, index);
+        WriteJson(file(report::kSweepFile), sweep);
+      }
       rec["comparison_order"] = nlohmann::json::array();
       for (const Pair& p : pairs) rec["comparison_order"].push_back(std::string(report::kCompareDir) + "/" + p.label);
       rec["timings_ms"] = {{"load", tLoad - t0},
@@ -280,11 +407,12 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                            {"reference_hbao", refs[0].timeMs},
                            {"reference_cosine", refs[1].timeMs},
                            {"hbao_total_median", report::MedianAndSpread(times.total).first},
+                           {"budget", budgetMs},
                            {"total", NowMs() - t0}};
       if (refs.size() > 2) rec["timings_ms"]["reference_" + ownName] = refs[2].timeMs;
       WriteJson(file(report::kRunRecordFile), rec);
 
-      // 5. Report.
+      // 7. Report.
       report::ReportOptions ro;
       ro.htmlPath = file(report::kReportHtml);
       ro.markdownPath = file(report::kReportMarkdown);

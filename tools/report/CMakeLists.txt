@@ -9,6 +9,7 @@ add_library(ao_report STATIC
   report_writers.cpp
   xml_util.cpp
   sweep.cpp
+  budget.cpp
 )
 target_include_directories(ao_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ao_report PUBLIC ao_core)

@@ -8,6 +8,7 @@
 
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
+#include "ao/report/budget.h"
 #include "ao/report/error_maps.h"
 #include "ao/report/layout.h"
 #include "ao/report/report.h"
@@ -181,6 +182,12 @@ LoadedResults LoadResults(const std::string& dir) {
   const fs::path sweepPath = fs::path(dir) / kSweepFile;
   if (fs::is_regular_file(runPath, ec)) r.run = ReadJson(runPath.string());
   if (fs::is_regular_file(sweepPath, ec)) r.sweep = ReadJson(sweepPath.string());
+  const fs::path budgetPath = fs::path(dir) / kBudgetDir / kBudgetFile;
+  if (fs::is_regular_file(budgetPath, ec)) {
+    r.budget = ReadJson(budgetPath.string());
+    if (!r.budget.is_object() || !r.budget.contains("regions") || !r.budget["regions"].is_object())
+      throw Error(fmt::format("{}: missing object 'regions'", budgetPath.string()));
+  }
   // run.json may say in which order its comparisons matter ("comparison_order", folders relative
   // to DIR); the rest keep their path order after them.
   if (r.run.is_object() && r.run.contains("comparison_order") && r.run["comparison_order"].is_array()) {
@@ -220,6 +227,113 @@ void ApplyBaseline(LoadedResults& r, const std::string& baselinePath) {
     r.checks.push_back(CheckMetrics(c.metrics, (fs::path(c.folder) / kMetricsFile).string(), baseline, baselinePath));
 }
 
+namespace {
+
+// The error budget: bars, the table per region, the component images in a row.
+std::string BudgetSection(const LoadedResults& r) {
+  const nlohmann::json& b = r.budget;
+  std::string h = "<section id=\"budget\">\n<h2>Error budget: why the method differs from the ray-traced truth</h2>\n";
+  const nlohmann::json conv = b.contains("converged") ? b["converged"] : nlohmann::json::object();
+  // How far X_conv is from converged: the last doubling's change, against the tolerance.
+  std::string convText = fmt::format("converged sampling {}&#215;{} directions&#215;steps", int(Num(conv, "directions")),
+                                     int(Num(conv, "steps")));
+  if (conv.contains("levels") && conv["levels"].is_array() && conv["levels"].size() >= 2) {
+    const nlohmann::json& last = conv["levels"].back();
+    const nlohmann::json& prev = conv["levels"][conv["levels"].size() - 2];
+    convText += fmt::format(": doubling {}&#215;{} to {}&#215;{} changed the image by {:.2g} RMS, {} the tolerance "
+                            "{:.2g}{}",
+                            int(Num(prev, "directions")), int(Num(prev, "steps")), int(Num(last, "directions")),
+                            int(Num(last, "steps")), Num(last, "rms_change"),
+                            conv.value("within_tolerance", false) ? "below" : "above", Num(conv, "tolerance"),
+                            conv.value("within_tolerance", false)
+                                ? ""
+                                : " (the caps stopped it: the sampling and model terms share an uncertainty of "
+                                  "about that change)");
+  }
+  h += fmt::format(
+      "<p class=\"note\">{} &#8722; R_scene splits into six signed images that sum to it exactly (DESIGN.md &#167;8): "
+      "each is the step between two of R_scene &#8594; R_guard &#8594; R_layer &#8594; X_conv &#8594; X_raw &#8594; "
+      "X_res &#8594; X. Guard band {} px; {}. \"RMSE without\" is the total's RMSE with that component removed: what "
+      "fixing it alone would give (components of opposite sign cancel, so it can be larger than the total).</p>\n",
+      XmlEscape(Str(b, "method").empty() ? std::string("X") : Str(b, "method")), int(Num(b, "guard_band_px")), convText);
+  h += BudgetBarsSvg(b);
+  // Table: one row per region; per component RMS, bias and RMSE without.
+  h += "<table class=\"budget\">\n<thead><tr><th>region</th><th>pixels</th><th>total RMSE</th>";
+  for (const BudgetComponentInfo& c : BudgetComponents())
+    h += fmt::format("<th title=\"{} = {}\"><span style=\"color:{}\">&#9632;</span> {}<br>RMS / bias / RMSE without</th>",
+                     XmlEscape(c.what), c.formula, c.colour, c.name);
+  h += "<th title=\"R_scene(hbao) - R_scene(cosine)\">definition<br>RMS / bias</th></tr></thead>\n<tbody>\n";
+  if (b.contains("region_order") && b["region_order"].is_array())
+    for (const auto& nameJ : b["region_order"]) {
+      if (!nameJ.is_string() || !b["regions"].contains(nameJ.get<std::string>())) continue;
+      const std::string name = nameJ.get<std::string>();
+      const nlohmann::json& reg = b["regions"][name];
+      h += fmt::format("<tr><td title=\"{}\">{}</td><td>{}</td>", XmlEscape(Str(reg, "description")), XmlEscape(name),
+                       int64_t(Num(reg, "pixels")));
+      if (Num(reg, "pixels") <= 0) {
+        h += "<td colspan=\"8\" class=\"note\">no pixels in this region</td></tr>\n";
+        continue;
+      }
+      h += fmt::format("<td>{:.4f}</td>", Num(reg["total"], "rmse"));
+      for (const BudgetComponentInfo& c : BudgetComponents()) {
+        const nlohmann::json cj = reg["components"].contains(c.key) ? reg["components"][c.key] : nlohmann::json::object();
+        h += fmt::format("<td title=\"bias SE &#8804; {:.2g}\">{:.4f} / {:+.4f} / {:.4f}</td>", Num(cj, "bias_se_bound"),
+                         Num(cj, "rmse"), Num(cj, "bias"), Num(cj, "rmse_without"));
+      }
+      if (reg.contains("definition"))
+        h += fmt::format("<td>{:.4f} / {:+.4f}</td>", Num(reg["definition"], "rmse"), Num(reg["definition"], "bias"));
+      else
+        h += "<td>n/a</td>";
+      h += "</tr>\n";
+    }
+  h += "</tbody>\n</table>\n";
+  // Component images in a row, one scale for all.
+  const nlohmann::json images = b.contains("images") ? b["images"] : nlohmann::json::object();
+  const double ss = Num(b, "signed_scale");
+  h += "<div class=\"grid budget-images\">\n";
+  std::vector<std::pair<std::string, std::string>> shown;
+  for (const BudgetComponentInfo& c : BudgetComponents()) shown.emplace_back(c.key, std::string(c.name) + " = " + c.formula);
+  shown.emplace_back("definition", "definition = R_scene(hbao) &#8722; R_scene(cosine)");
+  for (const auto& [key, caption] : shown) {
+    const std::string uri = PngUri(r.dir, images, key.c_str());
+    if (uri.empty()) continue;
+    h += fmt::format("<figure><img alt=\"budget {}\" src=\"{}\"><figcaption>{}</figcaption></figure>\n", key, uri,
+                     caption);
+  }
+  h += fmt::format(
+      "</div>\n<p class=\"note\">Signed maps: blue &#8722;{:g} (this step makes the image darker), white 0, red +{:g} "
+      "(lighter); grey = sky. <img class=\"bar\" style=\"width:256px;display:inline\" alt=\"signed colour bar\" "
+      "src=\"data:image/png;base64,{}\"></p>\n</section>\n",
+      ss, ss, Base64(ColourBarPng(true, 256, 8)));
+  return h;
+}
+
+// The time-versus-error chart of sweep.json (a sweep's, or aoval run's ladder and reference rounds).
+std::string SweepSection(const LoadedResults& r) {
+  std::string h = "<section id=\"sweep\">\n<h2>Time versus error</h2>\n";
+  const std::string svg = LogLogPlotSvg(SweepPlot(r.sweep));
+  h += svg.empty() ? "<p class=\"note\">The sweep has no drawable points (time and error must be &gt; 0).</p>\n" : svg;
+  if (Str(r.sweep, "metric") == "noise_aware_rmse")
+    h += "<p class=\"note\">Log-log, error to the truth: HBAO's noise-aware RMSE against the reference (the "
+         "reference's own noise taken out), one point per direction count at the run's steps; the reference's rounds "
+         "with their RMS standard error, which for an unbiased estimator is its RMS error to the truth (time includes "
+         "its BVH and primary rays).</p>\n";
+  else
+    h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction "
+         "count. Reference: its samples-per-pixel ladder; the dashed horizontal line is the converged reference's own "
+         "noise (RMS standard error), below which no error can be resolved.</p>\n";
+  if (r.sweep.contains("equal_error") && r.sweep["equal_error"].is_array()) {
+    h += "<ul>\n";
+    for (const auto& e : r.sweep["equal_error"])
+      if (e.is_object() && e.contains("text") && e["text"].is_string())
+        h += "<li>" + XmlEscape(e["text"].get<std::string>()) + "</li>\n";
+    h += "</ul>\n";
+  }
+  return h + "</section>\n";
+}
+
+}  // namespace
+
 std::string HtmlReport(const LoadedResults& r) {
   std::string scene = Str(r.run, "scene");
   if (scene.empty() && !r.comparisons.empty()) scene = Str(r.comparisons.front().metrics, "scene");
@@ -239,6 +353,10 @@ std::string HtmlReport(const LoadedResults& r) {
     for (std::size_t i = 0; i < r.credits.size(); ++i) h += (i ? "; " : "") + XmlEscape(r.credits[i]);
     h += "</p>\n";
   }
+
+  // What users come for first: why the method is wrong, and what accuracy costs in time.
+  if (r.budget.is_object()) h += BudgetSection(r);
+  if (r.sweep.is_object()) h += SweepSection(r);
 
   // At a glance: one row per comparison.
   if (!r.comparisons.empty()) {
@@ -323,24 +441,6 @@ std::string HtmlReport(const LoadedResults& r) {
     h += "</section>\n";
   }
 
-  if (r.sweep.is_object()) {
-    h += "<section id=\"sweep\">\n<h2>Time versus error</h2>\n";
-    const std::string svg = LogLogPlotSvg(SweepPlot(r.sweep));
-    h +=
-        svg.empty() ? "<p class=\"note\">The sweep has no drawable points (time and error must be &gt; 0).</p>\n" : svg;
-    h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction "
-         "count. "
-         "Reference: its samples-per-pixel ladder; the dashed horizontal line is the converged reference's own noise "
-         "(RMS standard error), below which no error can be resolved.</p>\n";
-    if (r.sweep.contains("equal_error") && r.sweep["equal_error"].is_array()) {
-      h += "<ul>\n";
-      for (const auto& e : r.sweep["equal_error"])
-        if (e.is_object() && e.contains("text") && e["text"].is_string())
-          h += "<li>" + XmlEscape(e["text"].get<std::string>()) + "</li>\n";
-      h += "</ul>\n";
-    }
-    h += "</section>\n";
-  }
   h += fmt::format("<script>\n{}\n</script>\n</body>\n</html>\n", kScript);
   return h;
 }
@@ -360,6 +460,9 @@ std::string MarkdownSummary(const LoadedResults& r) {
       for (const MetricCheck& m : c.checks)
         if (m.regression) md += "- " + m.Describe() + "\n";
     if (reg) md += "\n";
+  }
+  if (r.budget.is_object()) {
+    md += "### Error budget (RMS of each component, and the total's RMSE without it)\n\n" + BudgetMarkdown(r.budget) + "\n";
   }
   for (const LoadedComparison& c : r.comparisons) {
     md += fmt::format(

@@ -12,7 +12,12 @@
 //       test.png reference.png   accessibility previews
 //       error_signed.png error_abs.png  colour-mapped errors (scales in metrics.json "error_maps")
 //       error_signed.exr error_abs.exr  float errors, channel Y, 0 on sky
-//     sweep.json                 optional: time-versus-error points (format below)
+//     budget/                    optional (aoval run): the error budget (ao/report/budget.h)
+//       budget.json              components per region, convergence levels, guard band, timings
+//       <component>.png .exr     signed component images (thickness, off_screen, model, sampling,
+//                                resolution, filtering, definition), scale in budget.json
+//     sweep.json                 optional: time-versus-error points (format below); aoval run
+//                                writes its HBAO direction ladder and the reference's rounds
 //
 // `aoval report DIR` collects every file named metrics.json at any depth under DIR (sorted by
 // relative path, so the order is deterministic) plus DIR/sweep.json and DIR/run.json if present.
@@ -43,6 +48,8 @@ inline constexpr const char* kAbsErrorPng = "error_abs.png";
 inline constexpr const char* kSignedErrorExr = "error_signed.exr";
 inline constexpr const char* kAbsErrorExr = "error_abs.exr";
 inline constexpr const char* kSweepFile = "sweep.json";
+inline constexpr const char* kBudgetDir = "budget";          // DIR/budget/: budget.json, <component>.png/.exr
+inline constexpr const char* kBudgetFile = "budget.json";
 inline constexpr const char* kReportHtml = "report.html";
 inline constexpr const char* kReportMarkdown = "summary.md";
 inline constexpr const char* kReportJUnit = "junit.xml";

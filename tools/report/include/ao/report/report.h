@@ -12,27 +12,55 @@
 
 namespace ao::report {
 
-// A log-log line chart as inline SVG: axes with decade (and 2, 5) ticks, labels, legend.
+// A log-log line chart as inline SVG: axes with decade (and 2, 5) ticks, axis titles, a legend
+// beside the frame naming each series, horizontal line and the Pareto front once. Series i is drawn
+// in PlotSeriesStyle(i): a colour-blind-safe colour and a marker shape, no two series alike.
+// Every point carries a <title> tooltip (series, label, x, y); point labels are placed in the first
+// free spot of a few around their point and dropped when none is free, so they never overlap each
+// other or a marker. Deterministic: the same spec gives the same bytes. Self-contained (no
+// external references); points with x or y not finite and > 0 are skipped.
 struct PlotSeries {
-  std::string name;                               // legend entry
+  std::string name;                               // legend entry and tooltip prefix
   std::vector<std::pair<double, double>> points;  // (x, y), both > 0; drawn in the given order
   std::vector<std::string> pointLabels;           // empty, or one short label per point
-  bool dashed = false;
+  bool dashed = false;                            // dashed line (e.g. a reference ladder)
 };
 struct PlotSpec {
   std::string title;
-  std::string xLabel;  // e.g. "time per frame (ms)"
-  std::string yLabel;  // e.g. "RMSE vs converged reference"
+  std::string xLabel;  // e.g. "time per frame (ms)"; also names x in tooltips
+  std::string yLabel;  // e.g. "RMSE vs converged reference"; also names y in tooltips
   std::vector<PlotSeries> series;
-  std::vector<std::pair<double, std::string>> horizontalLines;  // (y > 0, label), dashed
-  int widthPx = 720;
-  int heightPx = 440;
+  std::vector<std::pair<double, std::string>> horizontalLines;  // (y > 0, label), dashed black
+  // Marks the points no other point beats on both axes (ParetoFront) with a ring and a step line,
+  // plus a legend entry. Meant for cost-versus-error plots where lower is better on both axes.
+  bool markPareto = false;
+  int widthPx = 960;   // >= 480 (smaller is raised); the legend takes at most 35% of it
+  int heightPx = 560;  // >= 300; the SVG grows taller when the legend needs more rows
 };
-// Returns an <svg> element; an empty string when no point or line is drawable (all <= 0).
+// Returns an <svg class="plot"> element; an empty string when no point is drawable.
+// Structure, for tests and scripts: <path class="series" data-series="i">; each point a marker
+// with class="pt", data-point="i:j" (series i, point j), data-marker and a <title>; each drawn
+// label <text class="ptlabel" data-point="i:j" data-box="x0 y0 x1 y1"> (its estimated box, px);
+// each front point a <circle class="pareto-ring" data-point="i:j">; the step line <path
+// class="pareto">; each horizontal line class="hline".
 std::string LogLogPlotSvg(const PlotSpec& spec);
 
-// The time-versus-error chart of a sweep.json (layout.h): HBAO one series per (steps, resolution,
-// blur) ordered by directions, the reference's spp ladder, its noise floor as a horizontal line.
+struct SeriesStyle {
+  const char* colour;  // "#RRGGBB" from Okabe & Ito's 8-colour palette (black first)
+  const char* marker;  // circle, square, triangle, diamond, triangle-down or cross
+};
+// The style of series `seriesIndex` (>= 0): the colour cycles through 8, the marker shifts once
+// per cycle, so the first 48 series all differ in (colour, marker).
+SeriesStyle PlotSeriesStyle(int seriesIndex);
+
+// The drawable points (x, y > 0, finite) not dominated by any other: no point has x' <= x and
+// y' <= y with one of them strictly smaller. Returned as (series, point index), sorted; equal
+// points are all kept.
+std::vector<std::pair<int, int>> ParetoFront(const PlotSpec& spec);
+
+// The time-versus-error chart of a sweep.json (layout.h): the reference's spp ladder first
+// (dashed, black), HBAO one series per (steps, resolution, blur) ordered by directions, the
+// reference's noise floor as a horizontal line, the Pareto front marked.
 PlotSpec SweepPlot(const nlohmann::json& sweep);
 
 struct LoadedComparison {
@@ -45,6 +73,7 @@ struct LoadedResults {
   std::vector<LoadedComparison> comparisons;  // sorted by relFolder
   nlohmann::json run;                         // run.json or null
   nlohmann::json sweep;                       // sweep.json or null
+  nlohmann::json budget;                      // budget/budget.json or null
   std::vector<std::string> credits;           // model credit lines to print
   std::vector<CheckResult> checks;            // filled when a baseline was applied
   std::string baselinePath;
