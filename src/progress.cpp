@@ -11,7 +11,15 @@
 
 namespace ao {
 
-bool Progress::Enabled() { return isatty(STDERR_FILENO) != 0 && std::getenv("AOVAL_NO_PROGRESS") == nullptr; }
+namespace {
+std::atomic<bool> gDisabled{false};
+}  // namespace
+
+void Progress::SetDisabled(bool disabled) { gDisabled = disabled; }
+
+bool Progress::Enabled() {
+  return !gDisabled && isatty(STDERR_FILENO) != 0 && std::getenv("AOVAL_NO_PROGRESS") == nullptr;
+}
 
 Progress::Progress(std::string label, std::int64_t total)
     : label_(std::move(label)), total_(std::max<std::int64_t>(1, total)), enabled_(Enabled()), startMs_(NowMs()) {}

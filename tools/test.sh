@@ -16,8 +16,9 @@ fi
 # Under ASan + UBSan, the CLI suites that start one process per bad input (hundreds of runs, each
 # paying the sanitized start-up of ~260 shared libraries) are left to the ci preset: they check
 # messages and exit codes, which do not differ between the builds, and the fuzzers run the same
-# parsers under ASan. The CLI tests that run the pipeline stay. This keeps .ci/run within its
-# 30-minute budget on 2 cores (the in-process CLI of issue 12 will bring them back). The Chromium
+# parsers under ASan. The CLI tests that run the pipeline stay. (They now run in-process, so they
+# are cheap; they stay excluded until OpenImageIO's known PNG-reader leak, suppressed for the
+# fuzzers in tests/fuzz/lsan.supp, is suppressed for the test processes too.) The Chromium
 # test of report.html runs in the ci preset only: the browser is not instrumented, and the report
 # it renders is the one the ci preset's tests already check.
 asan_exclude='^(ReportChromium\..*|CliBadInput\.(Manifests|SweepConfigs|BaselinesAndMetrics|GltfInvalidFolder|SceneArguments|MalformedModels)|CliBadExr\.GBuffersAreRefusedWithFileChannelAndPixel|CliUsage\.UsageErrorsExitTwoAndWriteNothing)$'

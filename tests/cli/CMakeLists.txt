@@ -2,12 +2,15 @@ set_property(DIRECTORY PROPERTY LABELS cli)
 # End-to-end tests of the `aoval` executable: they run the built binary (ao::test::AovalExe()),
 # so each depends on the aoval target.
 add_library(ao_cli_test_support STATIC cli_support.cpp)
-target_link_libraries(ao_cli_test_support PUBLIC ao_test_support)
+target_link_libraries(ao_cli_test_support PUBLIC ao_test_support aoval_cli)
 target_include_directories(ao_cli_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(t cli_usage_test cli_bad_input_test cli_pipeline_test)
   ao_add_gtest(${t} KIND unit SOURCES ${t}.cpp LIBS ao_cli_test_support ao_core)
   add_dependencies(${t} aoval)
 endforeach()
+# The real executable, for what only a process shows (exit status, streams, environment, a kill).
+ao_add_gtest(cli_process_test KIND e2e SOURCES cli_process_test.cpp LIBS ao_cli_test_support ao_core)
+add_dependencies(cli_process_test aoval)
 ao_add_gtest(cli_determinism_test KIND determinism SOURCES cli_determinism_test.cpp LIBS ao_cli_test_support ao_core)
 add_dependencies(cli_determinism_test aoval)
 # Manifest -> settings resolution (tools/aoval/settings.h), linked directly: no process started.

@@ -123,10 +123,11 @@ TEST(Budget, ComponentsSumToTheTotalOnEveryShippedScene) {
     }
     EXPECT_LE(worst, 4.2e-7);
     // The total is what `aoval compare` calls the error: HBAO minus the scene reference.
-    for (std::size_t i = 0; i < p.budget.total.data.size(); ++i)
-      if (p.budget.valid.data[i])
-        ASSERT_EQ(p.budget.total.data[i], float(double(p.final.accessibility.data[i]) -
+    for (std::size_t i = 0; i < p.budget.total.data.size(); ++i) {
+      if (!p.budget.valid.data[i]) continue;
+      ASSERT_EQ(p.budget.total.data[i], float(double(p.final.accessibility.data[i]) -
                                                 double(p.sceneRef.image.accessibility.data[i])));
+    }
     std::printf("%-40s %5lld px, guard %3d px, worst sum error %.1e\n", fs::path(path).filename().c_str(),
                 static_cast<long long>(geometry), p.run.guardBandPx, worst);
   }
@@ -177,7 +178,9 @@ TEST(Budget, OffScreenWallDominatesTheBorder) {
   // is positive (too open) and the largest of the six in the border band.
   EXPECT_GT(border.components[off].bias, 10.0 * border.components[off].biasSe);
   for (std::size_t c = 0; c < border.components.size(); ++c)
-    if (c != off) EXPECT_GT(border.components[off].rmse, border.components[c].rmse) << BudgetComponents()[c].key;
+    if (c != off) {
+      EXPECT_GT(border.components[off].rmse, border.components[c].rmse) << BudgetComponents()[c].key;
+    }
 }
 
 TEST(Budget, ObjectInsideTheFrameWithSkyAroundHasNoOffScreenTerm) {
@@ -234,7 +237,9 @@ TEST(Budget, ThinSlabMakesThicknessNegativeAndDominantInItsHalo) {
                 std::sqrt(ms[c]), mean[c]);
   EXPECT_LT(mean[th], 0.0);
   for (std::size_t c = 0; c < ms.size(); ++c)
-    if (c != th) EXPECT_GT(ms[th], ms[c]) << BudgetComponents()[c].key;
+    if (c != th) {
+      EXPECT_GT(ms[th], ms[c]) << BudgetComponents()[c].key;
+    }
 }
 
 TEST(Budget, InsideACreaseTheLayerIsTheScene) {

@@ -143,16 +143,15 @@ TEST(CliBadInput, SceneArguments) {
       {{"gbuffer", "builtin:nope", "--out", out}, "builtin:nope", {"unknown"}},
       {{"gbuffer", "builtin:crease?angle_deg=abc", "--out", out}, "angle_deg", {}},
       {{"gbuffer", "builtin:crease?bogus=1", "--out", out}, "bogus", {}},
-      {{"gbuffer", "builtin:plane", "--out", out, "--resolution", "0x5"}, "0x5", {"resolution"}},
-      {{"gbuffer", "builtin:plane", "--out", out, "--resolution", "100000x100000"}, "100000x100000", {"resolution"}},
-      {{"gbuffer", "builtin:plane", "--out", out, "--resolution", "64"}, "64", {"resolution"}},
-      {{"reference", "builtin:plane", "--out", out, "--spp", "1000000000000"}, "spp", {}},
-      {{"reference", "builtin:plane", "--out", out, "--spp", "0"}, "spp", {}},
-      {{"reference", "builtin:plane", "--out", out, "--radius", "-2"}, "--radius", {}},
-      {{"reference", "builtin:plane", "--out", out, "--definition", "exact"}, "exact", {}},
       {{"reference", "builtin:plane", "--out", out, "--resolution", "8x8", "--debug-pixel", "9,9"}, "9,9", {"outside"}},
-      {{"reference", "builtin:plane", "--resolution", "8x8"}, "--out", {}},
-      {{"run", "builtin:plane", "--out", dir + "/run", "--radius", "zero"}, "--radius", {}},
+      // Inputs that do not exist are input errors (1) in every command; option values are usage
+      // errors (2, CliUsage).
+      {{"compare", dir + "/missing.exr", dir + "/missing2.exr"}, "missing.exr", {"no such file"}},
+      {{"report", dir + "/no_such_folder"}, "no_such_folder", {"no such folder"}},
+      {{"run", "builtin:plane", "--out", dir + "/r", "--baseline", dir + "/missing.json"}, "missing.json",
+       {"no such file"}},
+      {{"hbao", dir + "/missing.exr", "--out", out}, "missing.exr", {}},
+      {{"check", dir + "/missing.json", "--baseline", dir + "/b.json"}, "missing.json", {}},
   };
   for (const Case& c : cases) ExpectRefused(RunAoval(c.args), Join(c.args), c.file, c.needles, dir, before);
 }

@@ -121,22 +121,22 @@ TEST(CliPipeline, DepthLayerReferenceWithGuardBand) {
     for (std::size_t i = 0; i < layer.accessibility.data.size(); ++i)
       differ += std::abs(engine.accessibility.data[i] - layer.accessibility.data[i]) > 1e-5f;
     EXPECT_LE(differ, layer.accessibility.data.size() / 100) << "pixels that differ by more than float rounding";
-    // Without a scene there is nothing else to trace or to widen.
+    // Without a scene there is nothing else to trace or to widen: usage errors.
     for (const std::vector<std::string>& bad :
          {std::vector<std::string>{"reference", dir + "/engine_gbuffer.exr", "--out", dir + "/x.exr"},
           {"reference", dir + "/engine_gbuffer.exr", "--occluders", "depth-layer", "--guard-band", "4", "--out",
            dir + "/x.exr"}}) {
       const AovalResult b = RunAoval(bad);
-      EXPECT_EQ(b.code, 1) << b.Describe();
+      EXPECT_EQ(b.code, 2) << b.Describe();
       EXPECT_NE(b.err.find("engine_gbuffer.exr"), std::string::npos) << b.err;
     }
   }
   // --guard-band needs the depth layer; an unknown occluder set is named.
   AovalResult r = RunAoval({"reference", "builtin:halo", "--guard-band", "4", "--out", dir + "/x.exr"});
-  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_EQ(r.code, 2) << r.Describe();
   EXPECT_NE(r.err.find("--guard-band applies to --occluders depth-layer"), std::string::npos) << r.err;
   r = RunAoval({"reference", "builtin:halo", "--occluders", "layers", "--out", dir + "/x.exr"});
-  EXPECT_EQ(r.code, 1) << r.Describe();
+  EXPECT_EQ(r.code, 2) << r.Describe();
   EXPECT_NE(r.err.find("'layers'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }

@@ -2,6 +2,10 @@
 // captured in temporary files, a wall-clock limit that turns a hang into a test failure.
 #include "cli_support.h"
 
+#include <sstream>
+
+#include "cli.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -136,6 +140,32 @@ AovalResult Spawn(std::vector<std::string> argStore, const std::vector<std::stri
 }  // namespace
 
 AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env, double timeoutS) {
+  // In-process (ao::cli::RunCli) unless the environment asks for what only a process can give:
+  // AOVAL_MEMORY_LIMIT_MB becomes --memory-limit-mb; any other variable (e.g. AOVAL_OIIO_MODULE,
+  // read once per process) needs a fresh process.
+  std::vector<std::string> global;
+  for (const std::string& e : env) {
+    const std::string memory = "AOVAL_MEMORY_LIMIT_MB=";
+    if (e.rfind(memory, 0) == 0) {
+      global.insert(global.end(), {"--memory-limit-mb", e.substr(memory.size())});
+    } else if (e.rfind("AOVAL_NO_PROGRESS=", 0) != 0) {
+      return RunAovalProcess(args, env, timeoutS);
+    }
+  }
+  std::vector<std::string> all = global;
+  all.push_back("--no-progress");
+  all.insert(all.end(), args.begin(), args.end());
+  std::ostringstream out, err;
+  AovalResult r;
+  ao::cli::SetExecutablePath(AovalExe());  // what a sweep prints to rerun a shard must be aoval
+  r.code = ao::cli::RunCli(all, out, err);
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+AovalResult RunAovalProcess(const std::vector<std::string>& args, const std::vector<std::string>& env,
+                            double timeoutS) {
   std::vector<std::string> argStore{AovalExe()};
   argStore.insert(argStore.end(), args.begin(), args.end());
   std::vector<std::string> envAll{"AOVAL_NO_PROGRESS=1"};

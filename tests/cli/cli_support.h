@@ -18,10 +18,19 @@ struct AovalResult {
   std::string Describe() const;
 };
 
-// Runs aoval with `args` (argv[1..]); `env` adds NAME=VALUE pairs (AOVAL_NO_PROGRESS=1 is always
-// set). A run that takes longer than `timeoutS` is killed and reported as timedOut (a hang).
+// Runs aoval with `args` (argv[1..]) in this process (ao::cli::RunCli, no start-up cost), with
+// progress off. `env` may set AOVAL_MEMORY_LIMIT_MB (passed as --memory-limit-mb); any other
+// variable runs it as a process instead (RunAovalProcess). In-process, `timeoutS` is not enforced
+// (ctest's timeout is) and a sanitizer report ends the test process itself.
 AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                      double timeoutS = 120.0);
+
+// Runs the built aoval executable: for what only a process shows (the OS exit status, a signal,
+// the environment read at start-up, files left after the process ends). `env` adds NAME=VALUE
+// pairs (AOVAL_NO_PROGRESS=1 is always set). A run longer than `timeoutS` is killed and reported
+// as timedOut (a hang).
+AovalResult RunAovalProcess(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
+                            double timeoutS = 120.0);
 
 // Runs any program: `argv[0]` is its path (no PATH search, no shell), `env` adds or replaces
 // NAME=VALUE pairs of this process's environment. The child gets a process group of its own, and

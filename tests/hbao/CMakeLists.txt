@@ -3,6 +3,6 @@ ao_add_gtest(hbao_test KIND unit SOURCES hbao_test.cpp LIBS ao_hbao)
 ao_add_gtest(hbao_simd_test KIND simd SOURCES hbao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
 ao_add_gtest(hbao_determinism_test KIND determinism SOURCES hbao_determinism_test.cpp LIBS ao_hbao)
 ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp LIBS ao_hbao)
-ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core)
-add_dependencies(hbao_cli_test aoval)
+# aoval hbao in-process (tools/aoval/cli.h).
+ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core ao_cli_test_support)
 ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cpp LIBS ao_hbao ao_reference)

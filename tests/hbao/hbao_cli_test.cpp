@@ -3,6 +3,8 @@
 // JSON record (settings, SIMD target, per-stage timings), plus the documented exit codes.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,15 +13,21 @@
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/run_record.h"
+#include "cli_support.h"
 #include "support.h"
 
 namespace ao {
 namespace {
 
+// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
 int RunAoval(const std::string& args) {
-  const std::string cmd = test::AovalExe() + " " + args + " > /dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::vector<std::string> argv;
+  std::istringstream words(args);
+  for (std::string w; words >> w;) {
+    if (w == ">" || w.rfind(">", 0) == 0) break;
+    argv.push_back(w);
+  }
+  return ao::test::RunAoval(argv).code;
 }
 
 TEST(HbaoCli, RunsOnTheShippedManifests) {
@@ -57,7 +65,7 @@ TEST(HbaoCli, ExitCodes) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.exr")) << "no partial output on failure";
   const std::string gb = dir + "/gb.exr";
   ASSERT_EQ(RunAoval("gbuffer builtin:crease --resolution 32x24 --out " + gb), 0);
-  EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/x.exr --simd neon"), 1);
+  EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/x.exr --simd neon"), 2);  // an option's value: usage
   EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/y.exr --simd scalar --resolution full --pattern 3x3"), 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/y.exr"));
 }

@@ -2,19 +2,28 @@
 // scenes/demo.json at 160x120 with 256 spp, then `aoval check` against reports/baselines/demo.json.
 // AOVAL_UPDATE_BASELINES=1 rewrites the baseline instead (then review and commit it).
 #include <gtest/gtest.h>
+
+#include <sstream>
 #include <sys/wait.h>
 
 #include <cstdlib>
 #include <string>
 
 #include "ao/core/error.h"
+#include "cli_support.h"
 #include "support.h"
 
 namespace {
 
+// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
 int RunAoval(const std::string& args) {
-  const int status = std::system((ao::test::AovalExe() + " " + args).c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::vector<std::string> argv;
+  std::istringstream words(args);
+  for (std::string w; words >> w;) {
+    if (w == ">" || w.rfind(">", 0) == 0) break;
+    argv.push_back(w);
+  }
+  return ao::test::RunAoval(argv).code;
 }
 
 TEST(Gate, DefaultSceneWithinBaseline) {

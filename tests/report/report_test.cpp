@@ -3,6 +3,8 @@
 #include "ao/report/report.h"
 
 #include <gtest/gtest.h>
+
+#include <sstream>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -15,6 +17,7 @@
 #include "ao/core/run_record.h"
 #include "ao/report/compare.h"
 #include "ao/report/layout.h"
+#include "cli_support.h"
 #include "support.h"
 
 namespace ao::report {
@@ -237,10 +240,15 @@ TEST(Report, ModelCreditFromLicense) {
   EXPECT_EQ(ModelCredit((fs::path(dir) / "nope" / "m.obj").string()), "");
 }
 
+// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
 int RunAoval(const std::string& args) {
-  const std::string cmd = test::AovalExe() + " " + args + " > /dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::vector<std::string> argv;
+  std::istringstream words(args);
+  for (std::string w; words >> w;) {
+    if (w == ">" || w.rfind(">", 0) == 0) break;
+    argv.push_back(w);
+  }
+  return ao::test::RunAoval(argv).code;
 }
 
 TEST(Cli, CompareCheckReport) {
@@ -271,7 +279,7 @@ TEST(Cli, CompareCheckReport) {
   EXPECT_EQ(RunAoval("report " + d + "/bad --out " + d + "/r2.html --baseline " + baseline), int(kExitRegression));
   EXPECT_TRUE(fs::is_regular_file(dir / "r2.html"));
   EXPECT_EQ(TagBalance(ReadTextFile(d + "/r.html")), "");
-  EXPECT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/missing.exr"), int(kExitUsage));
+  EXPECT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/missing.exr"), int(kExitError));  // a missing input
 }
 
 }  // namespace

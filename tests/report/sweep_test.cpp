@@ -3,6 +3,8 @@
 #include "ao/report/sweep.h"
 
 #include <gtest/gtest.h>
+
+#include <sstream>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -12,6 +14,7 @@
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
 #include "ao/report/report.h"
+#include "cli_support.h"
 #include "support.h"
 
 namespace ao::report {
@@ -251,9 +254,15 @@ TEST(SweepMerge, IsIdempotent) {
   EXPECT_NE(e.find("b2: shard 1/3 given twice (also b)"), std::string::npos) << e;
 }
 
+// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
 int RunAoval(const std::string& args) {
-  const int status = std::system((test::AovalExe() + " " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::vector<std::string> argv;
+  std::istringstream words(args);
+  for (std::string w; words >> w;) {
+    if (w == ">" || w.rfind(">", 0) == 0) break;
+    argv.push_back(w);
+  }
+  return ao::test::RunAoval(argv).code;
 }
 
 // Removes what depends on measured time (documented: merge equals the unsharded run except the

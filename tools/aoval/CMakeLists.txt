@@ -4,8 +4,9 @@ add_library(aoval_settings STATIC settings.cpp budget_run.cpp)
 target_include_directories(aoval_settings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aoval_settings PUBLIC ao_core ao_reference ao_hbao)
 
-add_executable(aoval
-  main.cpp
+# Every command, callable in-process (cli.h): the executable and the CLI tests link it.
+add_library(aoval_cli STATIC
+  cli.cpp
   cmd_gbuffer.cpp
   cmd_reference.cpp
   cmd_scenes.cpp
@@ -16,4 +17,7 @@ add_executable(aoval
   cmd_hbao.cpp
   cmd_run.cpp
 )
-target_link_libraries(aoval PRIVATE aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
+target_include_directories(aoval_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aoval_cli PUBLIC aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
+add_executable(aoval main.cpp)
+target_link_libraries(aoval PRIVATE aoval_cli)

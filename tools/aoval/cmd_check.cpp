@@ -1,6 +1,7 @@
 // `aoval check METRICS.json --baseline BASELINE.json`: the regression gate (issue 5 item 5).
 // Exit 0 when every metric is within its tolerance, 3 (kExitRegression) otherwise.
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
 #include "ao/report/check.h"
+#include "cli.h"
 #include "commands.h"
 
 namespace ao::cli {
@@ -46,7 +48,7 @@ void AddCheckCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
         if (std::filesystem::exists(opt->baseline, ec)) baseline = ReadJson(opt->baseline);
         for (const std::string& f : files) baseline = report::UpdateBaseline(baseline, ReadJson(f), f);
         WriteJson(opt->baseline, baseline);
-        fmt::print("aoval check: wrote {} comparison(s) into {}\n", files.size(), opt->baseline);
+        fmt::print(Out(), "aoval check: wrote {} comparison(s) into {}\n", files.size(), opt->baseline);
         return int(kExitOk);
       }
       const nlohmann::json baseline = ReadJson(opt->baseline);
@@ -57,16 +59,16 @@ void AddCheckCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
         for (const report::MetricCheck& c : results.back().checks) {
           ++total;
           if (c.regression) ++regressions;
-          if (c.regression || c.improved || opt->verbose) fmt::print("{}\n", c.Describe());
+          if (c.regression || c.improved || opt->verbose) fmt::print(Out(), "{}\n", c.Describe());
         }
       }
       if (!opt->junit.empty()) WriteTextFile(opt->junit, report::JUnitXml(results));
       if (regressions > 0) {
-        fmt::print("aoval check: FAIL: {} of {} metrics worse than {} beyond tolerance\n", regressions, total,
+        fmt::print(Out(), "aoval check: FAIL: {} of {} metrics worse than {} beyond tolerance\n", regressions, total,
                    opt->baseline);
         return int(kExitRegression);
       }
-      fmt::print("aoval check: PASS: {} metrics within tolerance of {}\n", total, opt->baseline);
+      fmt::print(Out(), "aoval check: PASS: {} metrics within tolerance of {}\n", total, opt->baseline);
       return int(kExitOk);
     };
   });

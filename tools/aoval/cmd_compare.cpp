@@ -1,5 +1,6 @@
 // `aoval compare TEST.exr REF.exr`: every metric per region, error maps, metrics JSON (issue 5 item 1).
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include <cstdio>
 #include <limits>
@@ -9,6 +10,7 @@
 #include "ao/core/gbuffer.h"
 #include "ao/core/run_record.h"
 #include "ao/report/compare.h"
+#include "cli.h"
 #include "commands.h"
 
 namespace ao::cli {
@@ -41,12 +43,10 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   CLI::App* sub = app.add_subcommand(
       "compare",
       "Compare TEST.exr with REF.exr: MAE, RMSE, bias, max, p95/p99, PSNR, SSIM, noise-aware MSE per region");
-  sub->add_option("test", opt->testPath, "AO EXR under test (channel Y)")->required()->check(CLI::ExistingFile);
+  sub->add_option("test", opt->testPath, "AO EXR under test (channel Y)")->required();
   sub->add_option("reference", opt->referencePath, "Reference AO EXR (Y; stderr and spp when ray traced)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions")
-      ->check(CLI::ExistingFile);
+      ->required();
+  sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions");
   sub->add_option("--out-dir", opt->outDir, "Write metrics.json, previews, error PNGs and EXRs into DIR");
   sub->add_option("--radius", opt->radius,
                   "AO radius (world units) for the border band (default: the images' aoval:radius)")
@@ -70,6 +70,9 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       ->check(CLI::PositiveNumber);
   sub->callback([opt, &global, &run] {
     run = [opt, &global] {
+      RequireInput(opt->testPath);
+      RequireInput(opt->referencePath);
+      if (!opt->gbufferPath.empty()) RequireInput(opt->gbufferPath);
       const AoImage test = ReadAoExr(opt->testPath);
       const AoImage ref = ReadAoExr(opt->referencePath);
       std::unique_ptr<GBuffer> gbuffer;
@@ -94,7 +97,7 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         j = report::ComparisonJson(c, settings, labels);
       }
       if (!global.jsonPath.empty()) WriteJson(global.jsonPath, j);
-      std::fputs(report::FormatSummary(c, labels).c_str(), stdout);
+      Out() << report::FormatSummary(c, labels);
       return 0;
     };
   });

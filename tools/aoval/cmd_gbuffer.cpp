@@ -4,6 +4,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ao/core/gbuffer.h"
 #include "ao/core/manifest.h"
@@ -11,6 +12,7 @@
 #include "ao/core/run_record.h"
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
+#include "cli.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -37,7 +39,7 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
     run = [args, &global] {
       const double t0 = NowMs();
       std::optional<std::array<int, 2>> res;
-      if (!args->resolution.empty()) res = ParseResolution(args->resolution);
+      if (!args->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(args->resolution); });
       const ResolvedScene resolved = ResolveScene(ManifestFromArgument(args->scene), res);
       const double tLoad = NowMs();
       RayScene rays(resolved.scene, resolved.manifest.effects, ViewFrameCentre(resolved.scene, resolved.camera));
@@ -73,7 +75,7 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                              {"total", tWrite - t0}};
         WriteJson(global.jsonPath, rec);
       }
-      fmt::print("wrote {} ({}x{}, {} sky pixels)\n", args->out, g.Width(), g.Height(), skyPixels);
+      fmt::print(Out(), "wrote {} ({}x{}, {} sky pixels)\n", args->out, g.Width(), g.Height(), skyPixels);
       return 0;
     };
   });

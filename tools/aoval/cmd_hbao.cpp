@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
@@ -15,6 +16,7 @@
 #include "ao/core/parallel.h"
 #include "ao/core/run_record.h"
 #include "ao/hbao/hbao.h"
+#include "cli.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -90,20 +92,20 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       }
       if (oMaxPx->count()) s.maxRadiusPx = a->maxRadiusPx;
       if (oBias->count()) s.angleBiasRad = a->angleBiasDeg * kPi / 180.0;
-      if (oFalloff->count()) s.falloff = Falloff::Parse(a->falloff);
-      if (oRes->count()) s.resolution = ParseHbaoResolution(a->resolution);
+      if (oFalloff->count()) s.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); });
+      if (oRes->count()) s.resolution = ParseOption("--resolution", [&] { return ParseHbaoResolution(a->resolution); });
       if (oBlurR->count()) s.blurRadius = a->blurRadius;
       if (oBlurS->count()) s.blurSharpness = a->blurSharpness;
-      if (oNormals->count()) s.normals = ParseHbaoNormals(a->normals);
-      if (oTangent->count()) s.tangent = ParseHbaoTangent(a->tangent);
-      if (oPattern->count()) s.patternSize = ParseHbaoPattern(a->pattern);
-      if (oOff->count()) s.offscreen = ParseHbaoOffscreen(a->offscreen);
+      if (oNormals->count()) s.normals = ParseOption("--normals", [&] { return ParseHbaoNormals(a->normals); });
+      if (oTangent->count()) s.tangent = ParseOption("--tangent", [&] { return ParseHbaoTangent(a->tangent); });
+      if (oPattern->count()) s.patternSize = ParseOption("--pattern", [&] { return ParseHbaoPattern(a->pattern); });
+      if (oOff->count()) s.offscreen = ParseOption("--offscreen", [&] { return ParseHbaoOffscreen(a->offscreen); });
       s.patternSeed = a->seed;
       if (a->implementation == "scalar-twin") s.implementation = HbaoImplementation::kScalarTwin;
       else if (a->implementation != "simd")
-        throw Error(fmt::format("--implementation '{}' is not one of simd, scalar-twin", a->implementation));
+        throw UsageError(fmt::format("--implementation '{}' is not one of simd, scalar-twin", a->implementation));
       s.Validate();
-      SelectSimdTarget(a->simd);
+      ParseOption("--simd", [&] { SelectSimdTarget(a->simd); });
 
       const double t0 = NowMs();
       const GBuffer g = ReadGBuffer(a->gbuffer);
@@ -200,7 +202,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                              {"write", tWrite - tWriteStart}};
         WriteJson(global.jsonPath, rec);
       }
-      fmt::print("wrote {} ({}x{}, AO at {}x{}, {} target, mean A {:.4f}, AO {:.2f} ms, total {:.2f} ms)\n", a->out,
+      fmt::print(Out(), "wrote {} ({}x{}, AO at {}x{}, {} target, mean A {:.4f}, AO {:.2f} ms, total {:.2f} ms)\n", a->out,
                  g.Width(), g.Height(), r.rawAccessibility.width, r.rawAccessibility.height, r.target, mean,
                  aoStat.median, Summarise(total).median);
       return 0;

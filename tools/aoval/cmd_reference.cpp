@@ -6,6 +6,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -18,6 +19,7 @@
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
 #include "ao/reference/reference.h"
+#include "cli.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -41,7 +43,7 @@ std::array<int, 2> ParsePixel(const std::string& text) {
   int x = 0, y = 0;
   char c = 0;
   if (std::sscanf(text.c_str(), "%d,%d%c", &x, &y, &c) != 2)
-    throw Error(fmt::format("--debug-pixel '{}' must be x,y", text));
+    throw UsageError(fmt::format("--debug-pixel '{}' must be x,y", text));
   return {x, y};
 }
 
@@ -65,7 +67,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto* oNormals = sub->add_option("--normals", a->normals, "geometric | shading (default geometric)");
   auto* oSpread = sub->add_option("--spread", a->spread, "mentalray: spread in (0, 1] (default 0.8)");
   auto* oExp = sub->add_option("--falloff-exponent", a->falloffExponent, "mentalray: falloff exponent p > 0 (default 1)");
-  auto* oSpp = sub->add_option("--spp", a->spp, "Samples per pixel: the count, or the cap when adaptive (default 1024)");
+  auto* oSpp = sub->add_option("--spp", a->spp, "Samples per pixel: the count, or the cap when adaptive (default 1024)")
+                   ->check(CLI::Range(std::int64_t(1), (std::int64_t(1) << 31) - 1));
   auto* oTarget = sub->add_option("--stderr-target", a->stderrTarget, "Adaptive: per-pixel standard-error target (0 = off)");
   auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds; no new round starts after it (0 = none)");
   auto* oSeed = sub->add_option("--seed", a->seed, "Seed of the Owen scrambles (default 1)");
@@ -86,19 +89,19 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->callback([a, &global, &run, oOut, oDef, oRadius, oFalloff, oWeighting, oBias, oNormals, oSpread, oExp, oSpp,
                  oTarget, oBudget, oSeed] {
     run = [=, &global] {
-      if (a->debugPixel.empty() && !oOut->count()) throw Error("reference: --out FILE.exr is required (or --debug-pixel x,y)");
+      if (a->debugPixel.empty() && !oOut->count()) throw UsageError("reference: --out FILE.exr is required (or --debug-pixel x,y)");
       const double t0 = NowMs();
       std::optional<std::array<int, 2>> res;
-      if (!a->resolution.empty()) res = ParseResolution(a->resolution);
+      if (!a->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(a->resolution); });
       // An engine's own G-buffer (an EXR): its depth layer is the only scene there is.
       const bool engine = std::filesystem::path(a->scene).extension() == ".exr";
       std::optional<GBuffer> engineGBuffer;
       ResolvedScene resolved;
       if (engine) {
         if (a->occluders != "depth-layer")
-          throw Error(fmt::format("{}: a G-buffer has no scene to trace; use --occluders depth-layer", a->scene));
-        if (a->guardBand > 0) throw Error(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
-        if (!a->resolution.empty()) throw Error(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
+          throw UsageError(fmt::format("{}: a G-buffer has no scene to trace; use --occluders depth-layer", a->scene));
+        if (a->guardBand > 0) throw UsageError(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
+        if (!a->resolution.empty()) throw UsageError(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
         engineGBuffer = ReadGBuffer(a->scene);
         if (!oRadius->count() && !engineGBuffer->aoRadiusWorld)
           throw Error(fmt::format("{}: the G-buffer records no AO radius (aoval:aoRadius); pass --radius R in its "
@@ -107,7 +110,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         resolved.camera = engineGBuffer->camera;
         resolved.scene.source = a->scene;
         resolved.defaultRadiusWorld =
-            oRadius->count() ? ParseRadiusText(a->radius, "--radius") : *engineGBuffer->aoRadiusWorld;
+            oRadius->count() ? ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); })
+                            : *engineGBuffer->aoRadiusWorld;
       } else {
         resolved = ResolveScene(ManifestFromArgument(a->scene), res);
       }
@@ -121,6 +125,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       // aoval sweep), then explicit options.
       // --definition replaces ao.definition; the other ao keys must still suit it (CheckAoKeys).
       const std::string defName = oDef->count() ? a->definition : ManifestDefinitionName(m);
+      if (oDef->count() && defName != "hbao" && defName != "cosine" && defName != "mentalray" && defName != "custom")
+        throw UsageError(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", defName));
       if ((oSpread->count() || oExp->count()) && defName != "mentalray" && defName != "custom")
         throw Error(fmt::format(
             "reference: --spread and --falloff-exponent apply to definitions mentalray and custom, not {}", defName));
@@ -129,12 +135,13 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (oExp->count()) withOptions.ao.falloffExponent = a->falloffExponent;
       AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld,
                                                 oDef->count() ? "--definition" : "");
-      if (oRadius->count()) def.radiusWorld = ParseRadiusText(a->radius, "--radius");
+      if (oRadius->count()) def.radiusWorld = ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); });
       bool overridden = false;
-      if (oFalloff->count()) def.falloff = Falloff::Parse(a->falloff), overridden = true;
-      if (oWeighting->count()) def.weighting = ParseWeighting(a->weighting), overridden = true;
+      if (oFalloff->count()) def.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); }), overridden = true;
+      if (oWeighting->count())
+        def.weighting = ParseOption("--weighting", [&] { return ParseWeighting(a->weighting); }), overridden = true;
       if (oBias->count()) def.angleBiasRad = a->angleBiasDeg * kPi / 180.0, overridden = defName != "hbao";
-      if (oNormals->count()) def.normals = ParseNormalSource(a->normals);
+      if (oNormals->count()) def.normals = ParseOption("--normals", [&] { return ParseNormalSource(a->normals); });
       def.Validate();
 
       ReferenceSettings s;
@@ -149,16 +156,16 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (a->falloffQuery == "intersect") s.falloffQuery = FalloffQuery::kIntersect;
       else if (a->falloffQuery == "occlusion") s.falloffQuery = FalloffQuery::kOcclusion;
       else if (!a->falloffQuery.empty())
-        throw Error(fmt::format("--falloff-query '{}' is not one of occlusion, intersect", a->falloffQuery));
+        throw UsageError(fmt::format("--falloff-query '{}' is not one of occlusion, intersect", a->falloffQuery));
       const bool depthLayer = a->occluders == "depth-layer";
       if (!depthLayer && a->occluders != "scene")
-        throw Error(fmt::format("--occluders '{}' is not one of scene, depth-layer", a->occluders));
-      if (!depthLayer && a->guardBand > 0) throw Error("--guard-band applies to --occluders depth-layer");
+        throw UsageError(fmt::format("--occluders '{}' is not one of scene, depth-layer", a->occluders));
+      if (!depthLayer && a->guardBand > 0) throw UsageError("--guard-band applies to --occluders depth-layer");
       if (depthLayer && !a->debugPixel.empty())
-        throw Error("--debug-pixel traces the scene; it does not combine with --occluders depth-layer");
+        throw UsageError("--debug-pixel traces the scene; it does not combine with --occluders depth-layer");
       if (a->sampler == "independent") s.sampler = SamplerKind::kIndependent;
       else if (!a->sampler.empty() && a->sampler != "owen-sobol")
-        throw Error(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
+        throw UsageError(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
       s.Validate();
 
       const double tLoad = NowMs();
@@ -206,17 +213,17 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         const PrimaryHit hit = TracePrimary(*sceneRays, cam, x, y);
         hits.hits[std::size_t(y) * std::size_t(cam.width) + std::size_t(x)] = hit;
         const PixelEstimate e = ComputeReferencePixel(*sceneRays, hits, x, y, s);
-        fmt::print("pixel ({}, {}) of {}x{}: {}\n", x, y, cam.width, cam.height, def.Describe());
+        fmt::print(Out(), "pixel ({}, {}) of {}x{}: {}\n", x, y, cam.width, cam.height, def.Describe());
         if (hit.IsSky()) {
-          fmt::print("  sky: A = 1, stderr 0, spp 0\n");
+          fmt::print(Out(), "  sky: A = 1, stderr 0, spp 0\n");
         } else {
-          fmt::print("  hit instance {} triangle {} at ({:.9g}, {:.9g}, {:.9g}), normal ({:.6f}, {:.6f}, {:.6f})\n",
+          fmt::print(Out(), "  hit instance {} triangle {} at ({:.9g}, {:.9g}, {:.9g}), normal ({:.6f}, {:.6f}, {:.6f})\n",
                      hit.instance, hit.primitive, hit.position.x, hit.position.y, hit.position.z,
                      hit.geometricNormal.x, hit.geometricNormal.y, hit.geometricNormal.z);
-          fmt::print("  A = {:.6f}  stderr {:.6f}  spp {}  rays {}\n", e.accessibility, e.stdError, e.spp, e.raysTraced);
+          fmt::print(Out(), "  A = {:.6f}  stderr {:.6f}  spp {}  rays {}\n", e.accessibility, e.stdError, e.spp, e.raysTraced);
           std::string reps;
           for (double r : e.replicateMeans) reps += fmt::format(" {:.6f}", r);
-          fmt::print("  replicate means (A):{}\n", reps);
+          fmt::print(Out(), "  replicate means (A):{}\n", reps);
         }
         rec["debug_pixel"] = {{"x", x},
                               {"y", y},
@@ -304,7 +311,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                            {"write", tWrite - tRef},
                            {"total", tWrite - t0}};
       if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
-      fmt::print("wrote {} ({}x{}): mean A {:.4f}, mean stderr {:.5f}, max {:.5f}, {} rays ({:.1f} M rays/s), {} rounds{}\n",
+      fmt::print(Out(), "wrote {} ({}x{}): mean A {:.4f}, mean stderr {:.5f}, max {:.5f}, {} rays ({:.1f} M rays/s), {} rounds{}\n",
                  a->out, cam.width, cam.height, meanA, st.meanStderr, st.maxStderr, st.raysTraced,
                  st.raysPerSecond * 1e-6, st.rounds, st.timeBudgetReached ? " (time budget reached)" : "");
       return 0;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -30,6 +31,7 @@
 #include "ao/report/report.h"
 #include "ao/report/sweep.h"
 #include "budget_run.h"
+#include "cli.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -60,6 +62,21 @@ void CheckReplaceable(const fs::path& dir) {
                             report::kRunRecordFile));
 }
 
+// Removes the temporary folders of earlier runs into the same DIR that were killed before they
+// could clean up (".DIR.tmpPID" whose process no longer exists).
+void RemoveStaleTemporaries(const fs::path& parent, const std::string& name) {
+  const std::string prefix = "." + name + ".tmp";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(prefix, 0) != 0) continue;
+    const std::string pid = n.substr(prefix.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (fs::exists(fs::path("/proc") / pid, ec)) continue;  // still running (or a live process reuses it)
+    fs::remove_all(e.path(), ec);
+  }
+}
+
 struct RefRun {
   std::string name;  // definition name
   AoDefinition definition;
@@ -87,17 +104,17 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       ->check(CLI::Range(1, 1000));
   sub->add_flag("--no-budget", a->noBudget,
                "Skip the error budget (depth-layer references and HBAO variants; on by default)");
-  sub->add_option("--baseline", a->baseline, "Baseline JSON: adds the regression gate (exit 3 on a regression)")
-      ->check(CLI::ExistingFile);
+  sub->add_option("--baseline", a->baseline, "Baseline JSON: adds the regression gate (exit 3 on a regression)");
   sub->callback([a, &global, &run, oRadius, oSpp, oTarget, oBudget, oSeed] {
     run = [=, &global]() -> int {
       const double t0 = NowMs();
+      if (!a->baseline.empty()) RequireInput(a->baseline);
       std::optional<std::array<int, 2>> res;
-      if (!a->resolution.empty()) res = ParseResolution(a->resolution);
+      if (!a->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(a->resolution); });
       ResolvedScene scene = ResolveScene(ManifestFromArgument(a->scene), res);
       Manifest& m = scene.manifest;
       if (oRadius->count()) {
-        const double r = ParseRadiusText(a->radius, "--radius");
+        const double r = ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); });
         m.ao.radius = r;
         m.hbao.radius = r;
       }
@@ -110,7 +127,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
 
       HbaoSettings hs = HbaoSettingsFromManifest(m, scene.defaultRadiusWorld);
       hs.Validate();
-      SelectSimdTarget(a->simd);
+      ParseOption("--simd", [&] { SelectSimdTarget(a->simd); });
       // The hbao and cosine definitions always; the manifest's own definition too when it is
       // another (custom, mentalray), so none of its ao keys is dropped.
       const std::string ownName = ManifestDefinitionName(m);
@@ -135,6 +152,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       std::error_code ec;
       fs::create_directories(parent, ec);
       const fs::path tmp = parent / fmt::format(".{}.tmp{}", outDir.filename().string(), int(getpid()));
+      RemoveStaleTemporaries(parent, outDir.filename().string());
       fs::remove_all(tmp, ec);
       fs::create_directories(tmp, ec);
       if (!fs::is_directory(tmp)) throw Error(fmt::format("{}: cannot create the results folder", outDir.string()));
@@ -431,15 +449,15 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       cleanup.keep = true;
       if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
 
-      fmt::print("aoval run: {} ({}x{}, {} triangles) -> {}\n", a->scene, cam.width, cam.height,
+      fmt::print(Out(), "aoval run: {} ({}x{}, {} triangles) -> {}\n", a->scene, cam.width, cam.height,
                  scene.scene.TriangleCount(), outDir.string());
-      fmt::print("  HBAO {}x{} {} res: {:.2f} ms median ({}), reference hbao {:.1f} s, cosine {:.1f} s\n", hs.directions,
+      fmt::print(Out(), "  HBAO {}x{} {} res: {:.2f} ms median ({}), reference hbao {:.1f} s, cosine {:.1f} s\n", hs.directions,
                  hs.steps, Name(hs.resolution), report::MedianAndSpread(times.total).first, hb.target, refs[0].timeMs / 1000.0,
                  refs[1].timeMs / 1000.0);
-      for (const std::string& line : summary) fmt::print("{}\n", line);
-      fmt::print("  report: {}\n", (outDir / report::kReportHtml).string());
+      for (const std::string& line : summary) fmt::print(Out(), "{}\n", line);
+      fmt::print(Out(), "  report: {}\n", (outDir / report::kReportHtml).string());
       if (regressions > 0) {
-        fmt::print("aoval run: {} regression(s) against {}\n", regressions, a->baseline);
+        fmt::print(Out(), "aoval run: {} regression(s) against {}\n", regressions, a->baseline);
         return kExitRegression;
       }
       return kExitOk;

@@ -2,8 +2,10 @@
 #include <cstdio>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include "ao/core/builtin.h"
+#include "cli.h"
 #include "commands.h"
 
 namespace ao::cli {
@@ -15,7 +17,7 @@ void AddScenesCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
       for (const BuiltinInfo& info : Builtins()) {
         std::string params;
         for (const BuiltinParam& p : info.params) params += fmt::format(" {}={}", p.name, p.defaultValue);
-        fmt::print("builtin:{}{}{}  -- {}\n", info.name, params.empty() ? "" : " ", params, info.summary);
+        fmt::print(Out(), "builtin:{}{}{}  -- {}\n", info.name, params.empty() ? "" : " ", params, info.summary);
       }
       return 0;
     };

@@ -1,6 +1,7 @@
 // `aoval sweep CONFIG --out DIR [--shard k/N]` and `aoval sweep merge SHARD_DIR... --out DIR`:
 // HBAO parameter grid and reference spp ladder against a converged reference (issue 5 item 3).
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "ao/report/compare.h"
 #include "ao/report/layout.h"
 #include "ao/report/sweep.h"
+#include "cli.h"
 #include "commands.h"
 #include "settings.h"
 
@@ -114,7 +116,7 @@ int RunSweep(const SweepOptions& o, int threads) {
   PrimaryHits hits;
   const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);
   // Wall times of the fixed per-shard costs, for the cost model in docs/cluster.md.
-  fmt::print("sweep: scene, BVH and G-buffer ({}x{}) in {:.0f} ms\n", scene.camera.width, scene.camera.height,
+  fmt::print(Out(), "sweep: scene, BVH and G-buffer ({}x{}) in {:.0f} ms\n", scene.camera.width, scene.camera.height,
              NowMs() - startMs);
   // Grid values override the scene's own settings, which come from its manifest as in `aoval run`.
   const HbaoSettings sceneHbao = HbaoSettingsFromManifest(scene.manifest, scene.defaultRadiusWorld);
@@ -135,11 +137,11 @@ int RunSweep(const SweepOptions& o, int threads) {
     if (c.definition == "hbao") def.angleBiasRad = biasRad;
     const std::string key = report::NoiseFloorKey(radius, p.angleBiasDeg);
     if (!converged.count(key)) {
-      fmt::print("sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
-      std::fflush(stdout);
+      fmt::print(Out(), "sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
+      Out().flush();
       const double convergedStartMs = NowMs();
       ReferenceResult r = ComputeReference(rays, hits, scene.camera, RefSettings(def, c.convergedSpp, c.seed));
-      fmt::print("sweep: converged reference in {:.0f} ms\n", NowMs() - convergedStartMs);
+      fmt::print(Out(), "sweep: converged reference in {:.0f} ms\n", NowMs() - convergedStartMs);
       double sum = 0;
       std::int64_t n = 0;
       for (std::size_t i = 0; i < r.image.stdError.data.size(); ++i)
@@ -189,19 +191,17 @@ int RunSweep(const SweepOptions& o, int threads) {
       if (all.contains(k)) rec[k] = all[k];
     for (const report::RegionMetrics& m : cmp.regions)
       if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
-    fmt::print("sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
+    fmt::print(Out(), "sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
                p.kind == "hbao"
                    ? fmt::format("{}d x {}s {}{}", p.directions, p.steps, p.resolution, p.blur ? " blur" : "")
                    : fmt::format("{} spp", p.spp),
                median, c.metric, rec.value(c.metric, 0.0));
-    std::fflush(stdout);
+    Out().flush();
     records.push_back(std::move(rec));
   }
   report::SweepOrigin origin;
   origin.sceneHash = SceneHash(scene);
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  origin.executable = ec ? "aoval" : exe.string();
+  origin.executable = ExecutablePath();
   origin.configPath = Absolute(o.config);
   origin.outDir = Absolute(o.out);
   origin.threads = threads;
@@ -209,7 +209,7 @@ int RunSweep(const SweepOptions& o, int threads) {
   // The model path lets the report print the model's credit line (LICENSE.md beside it).
   if (!scene.manifest.model.empty()) sweep["model"] = scene.manifest.model;
   WriteSweepOutputs(o.out, sweep);
-  fmt::print("sweep: wrote {}/{} ({} of {} points) after {:.0f} ms\n", o.out, report::kSweepFile, records.size(),
+  fmt::print(Out(), "sweep: wrote {}/{} ({} of {} points) after {:.0f} ms\n", o.out, report::kSweepFile, records.size(),
              grid.size(), NowMs() - startMs);
   return 0;
 }
@@ -221,7 +221,7 @@ int RunMerge(const SweepOptions& o) {
     std::error_code ec;
     // `merge shards/* --out shards/merged` run twice sees its own output: skip it (idempotent).
     if (std::filesystem::exists(o.mergeOut, ec) && std::filesystem::equivalent(d, o.mergeOut, ec)) {
-      fmt::print("sweep merge: skipping {} (the --out folder)\n", d);
+      fmt::print(Out(), "sweep merge: skipping {} (the --out folder)\n", d);
       continue;
     }
     const bool dir = std::filesystem::is_directory(d, ec);
@@ -237,10 +237,10 @@ int RunMerge(const SweepOptions& o) {
   }
   nlohmann::json merged = report::MergeSweeps(shards, paths, absent);
   for (const std::string& d : absent)
-    fmt::print("sweep merge: note: {} holds no sweep.json; ignored, every shard is present\n", d);
+    fmt::print(Out(), "sweep merge: note: {} holds no sweep.json; ignored, every shard is present\n", d);
   if (shards.front().contains("model")) merged["model"] = shards.front()["model"];
   WriteSweepOutputs(o.mergeOut, merged);
-  fmt::print("sweep merge: wrote {}/{} from {} shard(s)\n", o.mergeOut, report::kSweepFile, shards.size());
+  fmt::print(Out(), "sweep merge: wrote {}/{} from {} shard(s)\n", o.mergeOut, report::kSweepFile, shards.size());
   return 0;
 }
 

@@ -13,6 +13,14 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A command-line usage error found by the command itself (an option's value it interprets, a
+// missing option that depends on others): the CLI prints it with a pointer to --help and exits
+// kExitUsage, as for the errors CLI11 finds.
+class UsageError : public Error {
+ public:
+  explicit UsageError(const std::string& message) : Error(message) {}
+};
+
 // Process exit codes, documented in the README.
 enum ExitCode : int {
   kExitOk = 0,          // success

@@ -13,7 +13,8 @@ class Progress {
   Progress(std::string label, std::int64_t total);
   ~Progress();  // finishes the line
   void Advance(std::int64_t n);  // safe from any thread; redraws at most ~10 times a second
-  static bool Enabled();         // stderr is a TTY and AOVAL_NO_PROGRESS is unset
+  static bool Enabled();         // stderr is a TTY, AOVAL_NO_PROGRESS is unset and not SetDisabled
+  static void SetDisabled(bool disabled);  // process-wide (aoval --no-progress); default false
 
  private:
   void Draw(bool final);
