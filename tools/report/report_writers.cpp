@@ -240,8 +240,8 @@ std::string BudgetSection(const LoadedResults& r) {
   if (conv.contains("levels") && conv["levels"].is_array() && conv["levels"].size() >= 2) {
     const nlohmann::json& last = conv["levels"].back();
     const nlohmann::json& prev = conv["levels"][conv["levels"].size() - 2];
-    convText += fmt::format(": doubling {}&#215;{} to {}&#215;{} changed the image by {:.2g} RMS, {} the tolerance "
-                            "{:.2g}{}",
+    convText += fmt::format(": doubling {}&#215;{} to {}&#215;{} changed the image by {:.3g} RMS, {} the tolerance "
+                            "{:.3g}{}",
                             int(Num(prev, "directions")), int(Num(prev, "steps")), int(Num(last, "directions")),
                             int(Num(last, "steps")), Num(last, "rms_change"),
                             conv.value("within_tolerance", false) ? "below" : "above", Num(conv, "tolerance"),
