@@ -164,6 +164,16 @@ AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std
   return r;
 }
 
+int RunAovalLine(const std::string& line) {
+  std::vector<std::string> argv;
+  std::istringstream words(line);
+  for (std::string w; words >> w;) {
+    if (w.rfind(">", 0) == 0) break;
+    argv.push_back(w);
+  }
+  return RunAoval(argv).code;
+}
+
 AovalResult RunAovalProcess(const std::vector<std::string>& args, const std::vector<std::string>& env,
                             double timeoutS) {
   std::vector<std::string> argStore{AovalExe()};

@@ -25,6 +25,10 @@ struct AovalResult {
 AovalResult RunAoval(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                      double timeoutS = 120.0);
 
+// RunAoval on one line of arguments split at spaces (no quoting), a trailing "> ..." dropped
+// (tests written as shell lines); returns the exit code.
+int RunAovalLine(const std::string& line);
+
 // Runs the built aoval executable: for what only a process shows (the OS exit status, a signal,
 // the environment read at start-up, files left after the process ends). `env` adds NAME=VALUE
 // pairs (AOVAL_NO_PROGRESS=1 is always set). A run longer than `timeoutS` is killed and reported

@@ -3,8 +3,6 @@
 // JSON record (settings, SIMD target, per-stage timings), plus the documented exit codes.
 #include <gtest/gtest.h>
 
-#include <sstream>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -19,16 +17,7 @@
 namespace ao {
 namespace {
 
-// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
-int RunAoval(const std::string& args) {
-  std::vector<std::string> argv;
-  std::istringstream words(args);
-  for (std::string w; words >> w;) {
-    if (w == ">" || w.rfind(">", 0) == 0) break;
-    argv.push_back(w);
-  }
-  return ao::test::RunAoval(argv).code;
-}
+using ao::test::RunAovalLine;
 
 TEST(HbaoCli, RunsOnTheShippedManifests) {
   const std::string dir = test::ScratchDir("hbao_cli");
@@ -43,8 +32,8 @@ TEST(HbaoCli, RunsOnTheShippedManifests) {
       if (c == '/') c = '_';
     const std::string gb = dir + "/" + base + "_gb.exr", ao = dir + "/" + base + "_ao.exr",
                       json = dir + "/" + base + ".json";
-    ASSERT_EQ(RunAoval("gbuffer " + manifest + " --resolution 96x64 --out " + gb), 0) << name;
-    ASSERT_EQ(RunAoval("--threads 2 --json " + json + " hbao " + gb + " --out " + ao + " --manifest " + manifest), 0)
+    ASSERT_EQ(RunAovalLine("gbuffer " + manifest + " --resolution 96x64 --out " + gb), 0) << name;
+    ASSERT_EQ(RunAovalLine("--threads 2 --json " + json + " hbao " + gb + " --out " + ao + " --manifest " + manifest), 0)
         << name;
     const AoImage image = ReadAoExr(ao);
     ASSERT_EQ(image.accessibility.width, 96);
@@ -60,13 +49,13 @@ TEST(HbaoCli, RunsOnTheShippedManifests) {
 
 TEST(HbaoCli, ExitCodes) {
   const std::string dir = test::ScratchDir("hbao_cli_codes");
-  EXPECT_EQ(RunAoval("hbao " + dir + "/missing.exr --out " + dir + "/x.exr"), 1);  // ao::Error
-  EXPECT_EQ(RunAoval("hbao " + dir + "/missing.exr --out " + dir + "/x.exr --directions 0"), 2);  // usage
+  EXPECT_EQ(RunAovalLine("hbao " + dir + "/missing.exr --out " + dir + "/x.exr"), 1);  // ao::Error
+  EXPECT_EQ(RunAovalLine("hbao " + dir + "/missing.exr --out " + dir + "/x.exr --directions 0"), 2);  // usage
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.exr")) << "no partial output on failure";
   const std::string gb = dir + "/gb.exr";
-  ASSERT_EQ(RunAoval("gbuffer builtin:crease --resolution 32x24 --out " + gb), 0);
-  EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/x.exr --simd neon"), 2);  // an option's value: usage
-  EXPECT_EQ(RunAoval("hbao " + gb + " --out " + dir + "/y.exr --simd scalar --resolution full --pattern 3x3"), 0);
+  ASSERT_EQ(RunAovalLine("gbuffer builtin:crease --resolution 32x24 --out " + gb), 0);
+  EXPECT_EQ(RunAovalLine("hbao " + gb + " --out " + dir + "/x.exr --simd neon"), 2);  // an option's value: usage
+  EXPECT_EQ(RunAovalLine("hbao " + gb + " --out " + dir + "/y.exr --simd scalar --resolution full --pattern 3x3"), 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/y.exr"));
 }
 
@@ -78,12 +67,12 @@ TEST(HbaoCli, RadiusComesFromTheGBuffer) {
   const std::string manifest = dir + "/crease_037.json";
   WriteTextFile(manifest, R"({"builtin": "crease", "ao": {"radius": 0.37}})");  // non-dyadic
   const std::string gb = dir + "/gb.exr";
-  ASSERT_EQ(RunAoval("gbuffer " + manifest + " --resolution 32x24 --out " + gb), 0);
+  ASSERT_EQ(RunAovalLine("gbuffer " + manifest + " --resolution 32x24 --out " + gb), 0);
   const GBuffer g = ReadGBuffer(gb);
   ASSERT_TRUE(g.aoRadiusWorld.has_value());
   EXPECT_EQ(*g.aoRadiusWorld, double(0.37f)) << "the manifest's radius, stored as a float";
 
-  ASSERT_EQ(RunAoval("--json " + dir + "/a.json hbao " + gb + " --out " + dir + "/a.exr"), 0);
+  ASSERT_EQ(RunAovalLine("--json " + dir + "/a.json hbao " + gb + " --out " + dir + "/a.exr"), 0);
   nlohmann::json rec = ReadJson(dir + "/a.json");
   EXPECT_EQ(rec["radius_from"], "gbuffer");
   EXPECT_EQ(rec["settings"]["radius"].get<double>(), double(0.37f));
@@ -94,14 +83,14 @@ TEST(HbaoCli, RadiusComesFromTheGBuffer) {
   const std::string engine = dir + "/engine.exr";
   WriteExr(engine, img);
   EXPECT_FALSE(ReadGBuffer(engine).aoRadiusWorld.has_value());
-  EXPECT_EQ(RunAoval("hbao " + engine + " --out " + dir + "/b.exr"), 1);
+  EXPECT_EQ(RunAovalLine("hbao " + engine + " --out " + dir + "/b.exr"), 1);
   EXPECT_FALSE(std::filesystem::exists(dir + "/b.exr")) << "no output on failure";
-  ASSERT_EQ(RunAoval("--json " + dir + "/b.json hbao " + engine + " --out " + dir + "/b.exr --radius 2.3"), 0);
+  ASSERT_EQ(RunAovalLine("--json " + dir + "/b.json hbao " + engine + " --out " + dir + "/b.exr --radius 2.3"), 0);
   rec = ReadJson(dir + "/b.json");
   EXPECT_EQ(rec["radius_from"], "command line");
   EXPECT_EQ(rec["settings"]["radius"].get<double>(), 2.3);
   // The command line also wins over the G-buffer's radius.
-  ASSERT_EQ(RunAoval("--json " + dir + "/c.json hbao " + gb + " --out " + dir + "/c.exr --radius 2.3"), 0);
+  ASSERT_EQ(RunAovalLine("--json " + dir + "/c.json hbao " + gb + " --out " + dir + "/c.exr --radius 2.3"), 0);
   EXPECT_EQ(ReadJson(dir + "/c.json")["settings"]["radius"].get<double>(), 2.3);
 }
 

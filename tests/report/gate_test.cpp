@@ -2,8 +2,6 @@
 // scenes/demo.json at 160x120 with 256 spp, then `aoval check` against reports/baselines/demo.json.
 // AOVAL_UPDATE_BASELINES=1 rewrites the baseline instead (then review and commit it).
 #include <gtest/gtest.h>
-
-#include <sstream>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -15,31 +13,22 @@
 
 namespace {
 
-// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
-int RunAoval(const std::string& args) {
-  std::vector<std::string> argv;
-  std::istringstream words(args);
-  for (std::string w; words >> w;) {
-    if (w == ">" || w.rfind(">", 0) == 0) break;
-    argv.push_back(w);
-  }
-  return ao::test::RunAoval(argv).code;
-}
+using ao::test::RunAovalLine;
 
 TEST(Gate, DefaultSceneWithinBaseline) {
   const std::string dir = ao::test::ScratchDir("report_gate") + "/run";
   // These settings must match the ones the baseline was made with (docs/report.md).
-  ASSERT_EQ(RunAoval("run " + ao::test::SourceDir() + "/scenes/demo.json --out " + dir +
+  ASSERT_EQ(RunAovalLine("run " + ao::test::SourceDir() + "/scenes/demo.json --out " + dir +
                      " --resolution 160x120 --spp 256 > /dev/null"),
             0);
   const std::string baseline = ao::test::SourceDir() + "/reports/baselines/demo.json";
   const char* update = std::getenv("AOVAL_UPDATE_BASELINES");
   if (update && std::string(update) == "1") {
-    ASSERT_EQ(RunAoval("check " + dir + " --baseline " + baseline + " --update"), 0);
+    ASSERT_EQ(RunAovalLine("check " + dir + " --baseline " + baseline + " --update"), 0);
     GTEST_SKIP() << "baseline rewritten: " << baseline;
   }
   // Prints one line per regression (and per improvement) on failure.
-  EXPECT_EQ(RunAoval("check " + dir + " --baseline " + baseline), ao::kExitOk);
+  EXPECT_EQ(RunAovalLine("check " + dir + " --baseline " + baseline), ao::kExitOk);
 }
 
 }  // namespace

@@ -3,8 +3,6 @@
 #include "ao/report/report.h"
 
 #include <gtest/gtest.h>
-
-#include <sstream>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -240,16 +238,7 @@ TEST(Report, ModelCreditFromLicense) {
   EXPECT_EQ(ModelCredit((fs::path(dir) / "nope" / "m.obj").string()), "");
 }
 
-// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
-int RunAoval(const std::string& args) {
-  std::vector<std::string> argv;
-  std::istringstream words(args);
-  for (std::string w; words >> w;) {
-    if (w == ">" || w.rfind(">", 0) == 0) break;
-    argv.push_back(w);
-  }
-  return ao::test::RunAoval(argv).code;
-}
+using ao::test::RunAovalLine;
 
 TEST(Cli, CompareCheckReport) {
   const fs::path dir = test::ScratchDir("report_cli");
@@ -262,24 +251,24 @@ TEST(Cli, CompareCheckReport) {
   WriteGBuffer((dir / "g.exr").string(), SceneGBuffer());
   const std::string d = dir.string();
   const std::string common = " --scene box --label hbao-vs-ref --gbuffer " + d + "/g.exr ";
-  ASSERT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " + d +
+  ASSERT_EQ(RunAovalLine("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " + d +
                      "/m.json"),
             0);
   EXPECT_TRUE(fs::is_regular_file(dir / "m.json"));
-  ASSERT_EQ(RunAoval("compare " + d + "/worse.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/bad"), 0);
+  ASSERT_EQ(RunAovalLine("compare " + d + "/worse.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/bad"), 0);
   const std::string baseline = d + "/baseline.json";
-  ASSERT_EQ(RunAoval("check " + d + "/good --baseline " + baseline + " --update"), 0);
-  EXPECT_EQ(RunAoval("check " + d + "/good --baseline " + baseline), 0);
-  EXPECT_EQ(RunAoval("check " + d + "/good/metrics.json --baseline " + baseline + " --junit " + d + "/j.xml"), 0);
-  EXPECT_EQ(RunAoval("check " + d + "/bad --baseline " + baseline + " --junit " + d + "/j.xml"), int(kExitRegression));
+  ASSERT_EQ(RunAovalLine("check " + d + "/good --baseline " + baseline + " --update"), 0);
+  EXPECT_EQ(RunAovalLine("check " + d + "/good --baseline " + baseline), 0);
+  EXPECT_EQ(RunAovalLine("check " + d + "/good/metrics.json --baseline " + baseline + " --junit " + d + "/j.xml"), 0);
+  EXPECT_EQ(RunAovalLine("check " + d + "/bad --baseline " + baseline + " --junit " + d + "/j.xml"), int(kExitRegression));
   EXPECT_NE(ReadTextFile(d + "/j.xml").find("<failure"), std::string::npos);
   WriteTextFile(d + "/broken.json", "{\"format\": 1}");
-  EXPECT_EQ(RunAoval("check " + d + "/good --baseline " + d + "/broken.json"), int(kExitError));
-  EXPECT_EQ(RunAoval("report " + d + "/good --out " + d + "/r.html --baseline " + baseline), 0);
-  EXPECT_EQ(RunAoval("report " + d + "/bad --out " + d + "/r2.html --baseline " + baseline), int(kExitRegression));
+  EXPECT_EQ(RunAovalLine("check " + d + "/good --baseline " + d + "/broken.json"), int(kExitError));
+  EXPECT_EQ(RunAovalLine("report " + d + "/good --out " + d + "/r.html --baseline " + baseline), 0);
+  EXPECT_EQ(RunAovalLine("report " + d + "/bad --out " + d + "/r2.html --baseline " + baseline), int(kExitRegression));
   EXPECT_TRUE(fs::is_regular_file(dir / "r2.html"));
   EXPECT_EQ(TagBalance(ReadTextFile(d + "/r.html")), "");
-  EXPECT_EQ(RunAoval("compare " + d + "/hbao.exr " + d + "/missing.exr"), int(kExitError));  // a missing input
+  EXPECT_EQ(RunAovalLine("compare " + d + "/hbao.exr " + d + "/missing.exr"), int(kExitError));  // a missing input
 }
 
 }  // namespace

@@ -3,8 +3,6 @@
 #include "ao/report/sweep.h"
 
 #include <gtest/gtest.h>
-
-#include <sstream>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -254,16 +252,7 @@ TEST(SweepMerge, IsIdempotent) {
   EXPECT_NE(e.find("b2: shard 1/3 given twice (also b)"), std::string::npos) << e;
 }
 
-// In-process (ao::test::RunAoval): the arguments split at spaces, a trailing "> ..." dropped.
-int RunAoval(const std::string& args) {
-  std::vector<std::string> argv;
-  std::istringstream words(args);
-  for (std::string w; words >> w;) {
-    if (w == ">" || w.rfind(">", 0) == 0) break;
-    argv.push_back(w);
-  }
-  return ao::test::RunAoval(argv).code;
-}
+using ao::test::RunAovalLine;
 
 // Removes what depends on measured time (documented: merge equals the unsharded run except the
 // measured times and what is derived from them).
@@ -278,33 +267,33 @@ nlohmann::json WithoutTimes(nlohmann::json s) {
 TEST(SweepCli, ShardedMergedEqualsUnsharded) {
   const std::string d = test::ScratchDir("report_sweep");
   const std::string cfg = test::SourceDir() + "/reports/sweeps/smoke.json";
-  ASSERT_EQ(RunAoval("--threads 2 sweep " + cfg + " --out " + d + "/whole"), 0);
-  ASSERT_EQ(RunAoval("--threads 1 sweep " + cfg + " --out " + d + "/s0 --shard 0/2"), 0);
-  ASSERT_EQ(RunAoval("--threads 2 sweep " + cfg + " --out " + d + "/s1 --shard 1/2"), 0);
-  ASSERT_EQ(RunAoval("sweep merge " + d + "/s1 " + d + "/s0 --out " + d + "/merged"), 0);
+  ASSERT_EQ(RunAovalLine("--threads 2 sweep " + cfg + " --out " + d + "/whole"), 0);
+  ASSERT_EQ(RunAovalLine("--threads 1 sweep " + cfg + " --out " + d + "/s0 --shard 0/2"), 0);
+  ASSERT_EQ(RunAovalLine("--threads 2 sweep " + cfg + " --out " + d + "/s1 --shard 1/2"), 0);
+  ASSERT_EQ(RunAovalLine("sweep merge " + d + "/s1 " + d + "/s0 --out " + d + "/merged"), 0);
   const nlohmann::json whole = ReadJson(d + "/whole/sweep.json");
   const nlohmann::json merged = ReadJson(d + "/merged/sweep.json");
   EXPECT_EQ(whole["hbao"].size(), 4u);
   EXPECT_EQ(whole["reference"].size(), 3u);
   EXPECT_EQ(WithoutTimes(merged).dump(2), WithoutTimes(whole).dump(2));
   // Merging the merged output again is the identity, byte for byte, timings included.
-  ASSERT_EQ(RunAoval("sweep merge " + d + "/merged --out " + d + "/again"), 0);
+  ASSERT_EQ(RunAovalLine("sweep merge " + d + "/merged --out " + d + "/again"), 0);
   EXPECT_EQ(ReadTextFile(d + "/again/sweep.json"), ReadTextFile(d + "/merged/sweep.json"));
   EXPECT_TRUE(fs::is_regular_file(d + "/merged/sweep.csv"));
-  EXPECT_NE(RunAoval("sweep merge " + d + "/s0 --out " + d + "/bad"), 0);  // shard 1 missing
+  EXPECT_NE(RunAovalLine("sweep merge " + d + "/s0 --out " + d + "/bad"), 0);  // shard 1 missing
   EXPECT_FALSE(fs::exists(d + "/bad"));
   // `merge DIR/* --out DIR/merged` a second time sees its own output and skips it.
   fs::create_directories(d + "/glob");
   fs::copy(d + "/s0", d + "/glob/s0");
   fs::copy(d + "/s1", d + "/glob/s1");
-  ASSERT_EQ(RunAoval("sweep merge " + d + "/glob/s0 " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
+  ASSERT_EQ(RunAovalLine("sweep merge " + d + "/glob/s0 " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
   ASSERT_EQ(
-      RunAoval("sweep merge " + d + "/glob/s0 " + d + "/glob/merged " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
+      RunAovalLine("sweep merge " + d + "/glob/s0 " + d + "/glob/merged " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
   EXPECT_EQ(ReadTextFile(d + "/glob/merged/sweep.json"), ReadTextFile(d + "/merged/sweep.json"));
   // The reference ladder's error must fall with spp (the converged reference is independent).
   const auto& ladder = whole["reference"];
   EXPECT_GT(ladder[0]["rmse"].get<double>(), ladder[2]["rmse"].get<double>());
-  ASSERT_EQ(RunAoval("report " + d + "/merged --out " + d + "/r.html"), 0);
+  ASSERT_EQ(RunAovalLine("report " + d + "/merged --out " + d + "/r.html"), 0);
   EXPECT_NE(ReadTextFile(d + "/r.html").find("<path class=\"series\""), std::string::npos);
 }
 
@@ -313,7 +302,7 @@ TEST(SweepCli, ShardedMergedEqualsUnsharded) {
 TEST(SweepCli, FailedShardIsRerunByTheCommandTheMergePrints) {
   const std::string d = test::ScratchDir("report_sweep_rerun");
   const std::string cfg = test::SourceDir() + "/reports/sweeps/smoke.json";
-  ASSERT_EQ(RunAoval("--threads 1 sweep " + cfg + " --out " + d + "/shard-0 --shard 0/2"), 0);
+  ASSERT_EQ(RunAovalLine("--threads 1 sweep " + cfg + " --out " + d + "/shard-0 --shard 0/2"), 0);
   fs::create_directories(d + "/shard-1");
   const std::string err = d + "/merge.err";
   const int status = std::system((test::AovalExe() + " sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d +
@@ -329,7 +318,7 @@ TEST(SweepCli, FailedShardIsRerunByTheCommandTheMergePrints) {
   const std::string cmd = msg.substr(at + marker.size(), msg.find("; then merge again") - at - marker.size());
   EXPECT_NE(cmd.find("--threads 1 sweep " + cfg + " --shard 1/2 --out " + d + "/shard-1"), std::string::npos) << cmd;
   ASSERT_EQ(std::system((cmd + " > /dev/null 2>&1").c_str()), 0) << cmd;
-  ASSERT_EQ(RunAoval("sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d + "/merged"), 0);
+  ASSERT_EQ(RunAovalLine("sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d + "/merged"), 0);
   EXPECT_EQ(ReadJson(d + "/merged/sweep.json")["hbao"].size(), 4u);
 }
 
