@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -110,6 +112,28 @@ std::size_t RepairNormals(Mesh* mesh) {
   return bad;
 }
 
+// tinyobjloader reads a coordinate written as `nan`, `inf` or any other word as 0: refuse every
+// v/vn/vt value that is not a finite number, with its line, before tinyobjloader sees the file.
+// (Values that overflow a float are found later as non-finite vertices.)
+void CheckObjNumbers(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  for (std::int64_t n = 1; std::getline(in, line); ++n) {
+    const std::size_t hash = line.find('#');
+    std::istringstream words(hash == std::string::npos ? line : line.substr(0, hash));
+    std::string tag;
+    if (!(words >> tag) || (tag != "v" && tag != "vn" && tag != "vt")) continue;
+    for (std::string w; words >> w;) {
+      char* end = nullptr;
+      const double v = std::strtod(w.c_str(), &end);
+      const bool number = end != w.c_str() && *end == '\0';
+      // strtod reads "nan" and "inf" as numbers; only a finite value or an overflow passes here.
+      if (!number || std::isnan(v) || (std::isinf(v) && w.find_first_of("iI") != std::string::npos))
+        throw Error(fmt::format("{}:{}: {} value '{}' is not a finite number", path, n, tag, w));
+    }
+  }
+}
+
 bool Finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
 }  // namespace
@@ -118,6 +142,7 @@ Scene LoadObj(const std::string& path) {
   if (!fs::is_regular_file(path)) throw Error(fmt::format("{}: file not found", path));
   std::ifstream in(path);
   if (!in) throw Error(fmt::format("{}: cannot open file", path));
+  CheckObjNumbers(path);
 
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;

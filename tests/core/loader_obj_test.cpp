@@ -144,6 +144,13 @@ TEST(LoaderObj, RefusesWhatItCannotHandle) {
   ExpectRefused(dir + "/nrange.obj", "normal 2 out of range (1 normals)");
   WriteText(dir + "/inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n");
   ExpectRefused(dir + "/inf.obj", "vertex 2 is not finite");
+  // tinyobjloader would read these words as 0: refused with their line.
+  WriteText(dir + "/nan.obj", "v 0 0 0\nv 1 0 0\n# a comment: nan here is fine\nv 0 nan 0\nf 1 2 3\n");
+  ExpectRefused(dir + "/nan.obj", "nan.obj:4: v value 'nan' is not a finite number");
+  WriteText(dir + "/infword.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 -inf\nf 1//1 2//1 3//1\n");
+  ExpectRefused(dir + "/infword.obj", "infword.obj:4: vn value '-inf' is not a finite number");
+  WriteText(dir + "/word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 x\nf 1/1 2/1 3/1\n");
+  ExpectRefused(dir + "/word.obj", "word.obj:4: vt value 'x' is not a finite number");
   WriteText(dir + "/empty.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n");
   ExpectRefused(dir + "/empty.obj", "no triangles");
   WriteText(dir + "/nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
