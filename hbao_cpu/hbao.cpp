@@ -5,8 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -26,9 +31,30 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kRowGrain = 4;  // rows per ParallelFor chunk: fixed, so chunks never depend on threads
+constexpr int kBlurBandRows = 128;  // rows per Y-pass block: its r warm-up rows cost r/128 of the pairs
 constexpr int kFalloffTableSize = 1025;  // power:p table; linear interpolation error < 1e-6 * p^2
 
 std::ptrdiff_t RoundUp(std::ptrdiff_t v, std::ptrdiff_t m) { return (v + m - 1) / m * m; }
+
+// Uninitialised float storage. Planes of megabytes come in 2 MiB pages where the kernel offers
+// them (Linux transparent huge pages on madvise): a fresh 4 KiB page costs a fault (~6 us in this
+// project's VM, 11 ms for one 1600x1200 plane), a huge page one fault per 512 of them.
+struct FreeFloats {
+  void operator()(float* p) const { std::free(p); }
+};
+using FloatBuffer = std::unique_ptr<float[], FreeFloats>;
+FloatBuffer AllocateFloats(std::size_t count) {
+  constexpr std::size_t kHuge = std::size_t(2) << 20;
+  std::size_t bytes = count * sizeof(float);
+  const bool huge = bytes >= kHuge;
+  bytes = RoundUp(std::ptrdiff_t(bytes), std::ptrdiff_t(huge ? kHuge : 64));
+  float* p = static_cast<float*>(std::aligned_alloc(huge ? kHuge : 64, bytes));
+  AO_CHECK(p != nullptr);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (huge) (void)madvise(p, bytes, MADV_HUGEPAGE);  // advice only: failure changes nothing
+#endif
+  return FloatBuffer(p);
+}
 
 // A float plane with `apronX` columns and `apronY` rows of apron on each side and a row stride that
 // is a multiple of 16 floats. Storage is left uninitialised: the producers write every element
@@ -36,16 +62,33 @@ std::ptrdiff_t RoundUp(std::ptrdiff_t v, std::ptrdiff_t m) { return (v + m - 1) 
 struct Padded {
   int width = 0, height = 0, apronX = 0, apronY = 0;
   std::ptrdiff_t stride = 0;
-  std::unique_ptr<float[]> data;
+  FloatBuffer data;
+  std::size_t capacity = 0;  // floats
   Padded() = default;
-  Padded(int w, int h, int apX, int apY, std::ptrdiff_t minStride = 0) : width(w), height(h), apronX(apX), apronY(apY) {
-    stride = std::max(RoundUp(2 * std::ptrdiff_t(apX) + RoundUp(w, 16), 16), minStride);
-    data.reset(new float[std::size_t(stride) * std::size_t(h + 2 * apY) + 16]);
+  Padded(int w, int h, int apX, int apY, std::ptrdiff_t minStride = 0) { Reset(w, h, apX, apY, minStride); }
+  // Reshapes, keeping the storage when it is large enough (a workspace's buffers across runs).
+  void Reset(int w, int h, int apX, int apY, std::ptrdiff_t minStride = 0) {
+    width = w;
+    height = h;
+    apronX = apX;
+    apronY = apY;
+    stride = std::max(RoundUp(2 * std::ptrdiff_t(apX) + RoundUp(w, 16) + 16, 16), minStride);
+    const std::size_t need = std::size_t(stride) * std::size_t(h + 2 * apY) + 16;
+    if (need > capacity) {
+      data.reset();
+      data = AllocateFloats(need);
+      capacity = need;
+    }
   }
   float* Origin() { return data.get() + std::ptrdiff_t(apronY) * stride + apronX; }
   const float* Origin() const { return data.get() + std::ptrdiff_t(apronY) * stride + apronX; }
   float* Row(int y) { return Origin() + std::ptrdiff_t(y) * stride; }
   const float* Row(int y) const { return Origin() + std::ptrdiff_t(y) * stride; }
+  // Sets columns [x0, x1) of rows [y0, y1) (apron coordinates allowed) to v.
+  void Fill(int y0, int y1, std::ptrdiff_t x0, std::ptrdiff_t x1, float v) {
+    for (int y = y0; y < y1; ++y) std::fill(Row(y) + x0, Row(y) + x1, v);
+  }
+  std::ptrdiff_t RowEnd() const { return stride - apronX; }  // one past the last column of a row
 };
 
 bool IsHit(const GBuffer& g, int x, int y) {
@@ -65,26 +108,140 @@ double PatternUniform(std::uint64_t seed, int entry, int dim) {
   return double(h >> 11) * 0x1.0p-53;
 }
 
-// What the kernels read: AO-resolution positions, tangent frames, step lengths, pattern tables.
+void RunRows(std::int64_t rows, const std::function<void(int, int)>& body) {
+  ParallelFor(0, rows, kRowGrain, [&](std::int64_t a, std::int64_t b) { body(int(a), int(b)); });
+}
+
+bool Twin(const HbaoSettings& s) { return s.implementation == HbaoImplementation::kScalarTwin; }
+
+// Per-thread scratch of the SIMD blur (pair weights). Results never depend on which thread's
+// buffer a block uses: every element a kernel reads it has written in the same call.
+float* BlurScratch(std::size_t floats) {
+  thread_local std::vector<float> scratch;
+  if (scratch.size() < floats) scratch.resize(floats);
+  return scratch.data();
+}
+
+// The filters' guide (hbao_kernels.h): s ln z on geometry, kGuideSky on sky and on the apron.
+// `guide` has `apron` >= 16 columns and rows; with scale 2 also the AO-resolution guide (the
+// samples (2i, 2j)) into lowGuide, and with aoDepth the AO-resolution depth, rows at aoStride.
+void BuildGuides(const GBuffer& g, const HbaoSettings& s, int scale, Padded* guide, float* aoDepth, Padded* lowGuide,
+                 std::ptrdiff_t aoStride) {
+  PrepareArgs a;
+  a.width = g.Width();
+  a.height = g.Height();
+  a.scale = scale;
+  a.aoWidth = (a.width + scale - 1) / scale;
+  a.depth = g.depth.data.data();
+  a.id = g.id.SameSize(g.depth) ? g.id.data.data() : nullptr;
+  a.guideScale = float(double(kGuideScalePerSharpness) * s.blurSharpness);
+  a.guide = guide != nullptr ? guide->Origin() : nullptr;
+  a.guideStride = guide != nullptr ? guide->stride : 0;
+  a.aoDepth = aoDepth;
+  a.lowGuide = lowGuide != nullptr ? lowGuide->Origin() : nullptr;
+  a.aoStride = aoStride;
+  const bool twin = Twin(s);
+  const int w = a.aoWidth;
+  RunRows(a.height, [&](int y0, int y1) {
+    if (twin) PrepareRowsScalar(a, y0, y1);
+    else PrepareRowsSimd(a, y0, y1);
+    if (guide != nullptr) {
+      for (int y = y0; y < y1; ++y) {
+        std::fill(guide->Row(y) - guide->apronX, guide->Row(y), kGuideSky);
+        std::fill(guide->Row(y) + a.width, guide->Row(y) + guide->RowEnd(), kGuideSky);
+      }
+    }
+    if (lowGuide != nullptr) {  // the edge clamp min(i + 1, w - 1) of the upsampling, as columns
+      for (int y = y0; y < y1; ++y)
+        if (y % scale == 0) {
+          float* row = lowGuide->Row(y / scale);
+          std::fill(row + w, row + RoundUp(w, 16) + 16, row[w - 1]);
+        }
+    }
+  });
+  if (guide != nullptr) {
+    guide->Fill(-guide->apronY, 0, -guide->apronX, guide->RowEnd(), kGuideSky);
+    guide->Fill(a.height, a.height + guide->apronY, -guide->apronX, guide->RowEnd(), kGuideSky);
+  }
+}
+
+}  // namespace
+
+// Every buffer of a run (hbao.h): reshaped per run, reallocated only when a size grows.
+struct HbaoWorkspace::Buffers {
+  Padded depth, zu, zv;  // AO resolution
+  Padded guide;          // full resolution (upsampling and blur); unused when neither runs
+  Padded lowGuide;       // AO resolution, stride depth.stride (half resolution only)
+  Padded ao, full, tmp;  // the AO, the upsampled AO, the blur's X pass
+  std::vector<std::int64_t> rowSteps;
+};
+HbaoWorkspace::HbaoWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+HbaoWorkspace::~HbaoWorkspace() = default;
+
+namespace {
+
+// What the kernels read: AO-resolution depth and tangent slopes, the filters' guides, pattern tables.
 struct Prepared {
+  explicit Prepared(HbaoWorkspace::Buffers& b)
+      : depth(b.depth), zu(b.zu), zv(b.zv), guide(b.guide), lowGuide(b.lowGuide), rowSteps(b.rowSteps) {}
   int width = 0, height = 0;
   int scale = 1;  // full-res pixels per AO pixel
-  Padded depth, tux, tuy, tuz, tvx, tvy, tvz, step;
+  Padded &depth, &zu, &zv, &guide, &lowGuide;  // HbaoWorkspace::Buffers
+  std::vector<std::int64_t>& rowSteps;
   float kx = 0, cx = 0, ky = 0, cy = 0;  // position reconstruction (AoKernelArgs)
   float sinEpsilonBase = 0, sinEpsilonPerDepth = 0;  // AoKernelArgs
+  float radiusScale = 0, maxRadiusPx = 1;            // AoKernelArgs
   bool perspective = true;
-  Plane depthAo;  // AO-resolution depth (0 = sky), the upsampling guide of the half-res samples
   std::vector<float> dirCos, dirSin, jitter, falloffTable;
   std::ptrdiff_t tableRowLen = 0;
   int patternSize = 1;
 };
 
-void RunRows(std::int64_t rows, const std::function<void(int, int)>& body) {
-  ParallelFor(0, rows, kRowGrain, [&](std::int64_t a, std::int64_t b) { body(int(a), int(b)); });
+int BlurApron(const HbaoSettings& s) { return int(RoundUp(std::max(s.blurRadius, 1), 16)); }
+
+// HbaoTangent::kNormal: dP/du = a - r (n.a)/(n.r) (the neighbouring rays intersected with the
+// tangent plane), i.e. zu = -(n.a_u)/(n.r), from the G-buffer's normal or the face normal
+// cross(dP/du, dP/dv) of the gradient frame already in zu, zv. Degenerate (n orthogonal to the
+// ray, or no normal): the gradient frame stays. Plain double-precision C++ for both
+// implementations (not a kernel with a twin: the seed configuration uses gradient tangents).
+void NormalTangents(const GBuffer& g, const HbaoSettings& s, Prepared& p) {
+  const int w = p.width, sc = p.scale;
+  RunRows(p.height, [&](int j0, int j1) {
+    for (int j = j0; j < j1; ++j) {
+      for (int i = 0; i < w; ++i) {
+        const double depth = p.depth.Row(j)[i];
+        if (!(depth > 0.0)) continue;
+        glm::dvec3 dirRay, au, av;
+        if (p.perspective) {
+          dirRay = glm::dvec3(double(p.kx) * i + p.cx, double(p.ky) * j + p.cy, -1.0);
+          au = glm::dvec3(depth * p.kx, 0.0, 0.0);
+          av = glm::dvec3(0.0, depth * p.ky, 0.0);
+        } else {
+          dirRay = glm::dvec3(0.0, 0.0, -1.0);
+          au = glm::dvec3(p.kx, 0.0, 0.0);
+          av = glm::dvec3(0.0, p.ky, 0.0);
+        }
+        float& zu = p.zu.Row(j)[i];
+        float& zv = p.zv.Row(j)[i];
+        glm::dvec3 n;
+        if (s.normals == HbaoNormals::kGBuffer) {
+          n = glm::dvec3(g.nx(i * sc, j * sc), g.ny(i * sc, j * sc), g.nz(i * sc, j * sc));
+        } else {
+          n = glm::cross(au + dirRay * double(zu), av + dirRay * double(zv));
+        }
+        const double nLen = glm::length(n);
+        const double nd = nLen > 0.0 ? glm::dot(n, dirRay) / nLen : 0.0;
+        if (std::isfinite(nLen) && nLen > 0.0 && std::abs(nd) > 1e-6 * glm::length(dirRay)) {
+          const glm::dvec3 nn = n / nLen;
+          zu = float(-glm::dot(nn, au) / glm::dot(nn, dirRay));
+          zv = float(-glm::dot(nn, av) / glm::dot(nn, dirRay));
+        }
+      }
+    }
+  });
 }
 
-Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
-  Prepared p;
+void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& p) {
   const Camera& cam = g.camera;
   const int W = g.Width(), H = g.Height();
   p.scale = s.resolution == HbaoResolution::kHalf ? 2 : 1;
@@ -109,120 +266,58 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
   p.ky = float(ky);
   p.cy = float(cy);
 
-  // Half resolution reads a half-resolution depth: the top-left sample (2i, 2j) of each 2x2
-  // block (a point sample, so every AO position is a real G-buffer point, never an average that
-  // floats between a foreground and a background surface). Sky is 0.
-  p.depthAo = Plane(w, h, 0.0f);
-  RunRows(h, [&](int j0, int j1) {
-    for (int j = j0; j < j1; ++j)
-      for (int i = 0; i < w; ++i) p.depthAo(i, j) = IsHit(g, i * sc, j * sc) ? g.depth(i * sc, j * sc) : 0.0f;
-  });
-  p.depth = Padded(w, h, apron, apron);
-  for (Padded* q : {&p.tux, &p.tuy, &p.tuz, &p.tvx, &p.tvy, &p.tvz, &p.step}) *q = Padded(w, h, apron, 0, p.depth.stride);
-  // Depth with its apron: replicated edges (clamp) or 0 = nothing there (unoccluded).
-  RunRows(h + 2 * apron, [&](int r0, int r1) {
-    for (int r = r0; r < r1; ++r) {
-      const int y = r - apron;
+  // One pass over the G-buffer: the guide, and the AO-resolution depth (half resolution reads the
+  // top-left sample (2i, 2j) of each 2x2 block: a point sample, so every AO position is a real
+  // G-buffer point, never an average that floats between a foreground and a background surface).
+  p.depth.Reset(w, h, apron, apron);
+  p.zu.Reset(w, h, 0, 0, p.depth.stride);
+  p.zv.Reset(w, h, 0, 0, p.depth.stride);
+  const int blurApron = BlurApron(s);
+  if (needGuide) p.guide.Reset(W, H, blurApron, blurApron);
+  if (sc == 2) p.lowGuide.Reset(w, h, 0, 0, p.depth.stride);
+  BuildGuides(g, s, sc, needGuide ? &p.guide : nullptr, p.depth.Origin(), sc == 2 ? &p.lowGuide : nullptr,
+              p.depth.stride);
+  // Depth apron: replicated edges (clamp) or 0 = nothing there (unoccluded); columns first, then
+  // the apron rows as copies of the first and last row (or 0).
+  RunRows(h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
       float* row = p.depth.Row(y);
-      const bool inside = y >= 0 && y < h;
-      if (!clamp && !inside) {
-        std::fill(row - apron, row - apron + p.depth.stride, 0.0f);
-        continue;
-      }
-      const float* src = &p.depthAo(0, std::clamp(y, 0, h - 1));
-      std::memcpy(row, src, sizeof(float) * std::size_t(w));
-      const float left = clamp ? src[0] : 0.0f, right = clamp ? src[w - 1] : 0.0f;
-      std::fill(row - apron, row, left);
-      std::fill(row + w, row - apron + p.depth.stride, right);
+      std::fill(row - apron, row, clamp ? row[0] : 0.0f);
+      std::fill(row + w, row + p.depth.RowEnd(), clamp ? row[w - 1] : 0.0f);
+    }
+  });
+  RunRows(2 * apron, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r) {
+      const int y = r < apron ? r - apron : h + (r - apron);
+      float* row = p.depth.Row(y) - apron;
+      if (clamp) std::memcpy(row, p.depth.Row(y < 0 ? 0 : h - 1) - apron, sizeof(float) * std::size_t(p.depth.stride));
+      else std::fill(row, row + p.depth.stride, 0.0f);
     }
   });
 
-  auto depthAt = [&](int i, int j) { return double(p.depthAo(i, j)); };
-  auto position = [&](int i, int j, double d) {
-    const double gg = perspective ? d : 1.0;
-    return glm::dvec3((kx * i + cx) * gg, (ky * j + cy) * gg, -d);
-  };
-  const std::ptrdiff_t rowLen = RoundUp(w, 16);
+  TangentArgs t;
+  t.width = w;
+  t.height = h;
+  t.stride = p.depth.stride;
+  t.depth = p.depth.Origin();
+  t.kx = p.kx;
+  t.cx = p.cx;
+  t.ky = p.ky;
+  t.cy = p.cy;
+  t.perspective = perspective;
+  t.zu = p.zu.Origin();
+  t.zv = p.zv.Origin();
+  const bool twin = Twin(s);
   RunRows(h, [&](int j0, int j1) {
-    for (int j = j0; j < j1; ++j) {
-      float* planes[7] = {p.tux.Row(j), p.tuy.Row(j), p.tuz.Row(j), p.tvx.Row(j), p.tvy.Row(j), p.tvz.Row(j), p.step.Row(j)};
-      for (int q = 0; q < 7; ++q) std::fill(planes[q] + w, planes[q] + rowLen, 0.0f);
-      for (int i = 0; i < w; ++i) {
-        const double depth = depthAt(i, j);
-        if (!(depth > 0.0)) {
-          for (int q = 0; q < 7; ++q) planes[q][i] = 0.0f;
-          continue;
-        }
-        const glm::dvec3 P = position(i, j, depth);
-        // a = dP/du at constant depth (the derivative of the pixel's ray point), per AO pixel,
-        // and the ray direction r (scaled to depth 1 for perspective).
-        glm::dvec3 dirRay, au, av;
-        if (perspective) {
-          dirRay = glm::dvec3(kx * i + cx, ky * j + cy, -1.0);
-          au = glm::dvec3(depth * kx, 0.0, 0.0);
-          av = glm::dvec3(0.0, depth * ky, 0.0);
-        } else {
-          dirRay = glm::dvec3(0.0, 0.0, -1.0);
-          au = glm::dvec3(kx, 0.0, 0.0);
-          av = glm::dvec3(0.0, ky, 0.0);
-        }
-        // Depth-gradient tangents: the smaller one-sided difference (as the original HBAO does,
-        // so a depth edge next to the pixel does not bend its tangent plane).
-        auto minDiff = [&](int di, int dj, const glm::dvec3& fallback) {
-          glm::dvec3 best = fallback;
-          double bestLen = -1.0;
-          const int ia = i + di, ja = j + dj, ib = i - di, jb = j - dj;
-          if (ia < w && ja < h && depthAt(ia, ja) > 0.0) {
-            best = position(ia, ja, depthAt(ia, ja)) - P;
-            bestLen = glm::dot(best, best);
-          }
-          if (ib >= 0 && jb >= 0 && depthAt(ib, jb) > 0.0) {
-            const glm::dvec3 v2 = P - position(ib, jb, depthAt(ib, jb));
-            if (bestLen < 0.0 || glm::dot(v2, v2) < bestLen) best = v2;
-          }
-          return best;
-        };
-        // A one-sided difference D is parallel to dP/du on a plane (both lie on the plane's
-        // intersection with the back-projected pixel row), but not equal to it; the derivative is
-        // a + r z' for the unknown depth slope z', so take z' that makes it parallel to D:
-        // (a + r z') x D = 0, solved in least squares. Exact on planes, perspective or not.
-        auto derivative = [&](const glm::dvec3& a, const glm::dvec3& D) {
-          const glm::dvec3 rxD = glm::cross(dirRay, D);
-          const double den = glm::dot(rxD, rxD);
-          if (!(den > 1e-300)) return D;
-          return a + dirRay * (-glm::dot(glm::cross(a, D), rxD) / den);
-        };
-        glm::dvec3 du = derivative(au, minDiff(1, 0, au)), dv = derivative(av, minDiff(0, 1, av));
-        if (s.tangent == HbaoTangent::kNormal) {
-          glm::dvec3 n;
-          if (s.normals == HbaoNormals::kGBuffer) {
-            n = glm::dvec3(g.nx(i * sc, j * sc), g.ny(i * sc, j * sc), g.nz(i * sc, j * sc));
-          } else {
-            n = glm::cross(du, dv);  // face normal from the screen-space derivatives of P
-          }
-          const double nLen = glm::length(n);
-          const double nd = nLen > 0.0 ? glm::dot(n, dirRay) / nLen : 0.0;
-          // Intersecting the neighbouring rays with the tangent plane: dP/du = a - r (n.a)/(n.r).
-          // Degenerate (n orthogonal to the ray, or no normal): keep the gradient tangents.
-          if (std::isfinite(nLen) && nLen > 0.0 && std::abs(nd) > 1e-6 * glm::length(dirRay)) {
-            const glm::dvec3 nn = n / nLen;
-            du = au - dirRay * (glm::dot(nn, au) / glm::dot(nn, dirRay));
-            dv = av - dirRay * (glm::dot(nn, av) / glm::dot(nn, dirRay));
-          }
-        }
-        planes[0][i] = float(du.x);
-        planes[1][i] = float(du.y);
-        planes[2][i] = float(du.z);
-        planes[3][i] = float(dv.x);
-        planes[4][i] = float(dv.y);
-        planes[5][i] = float(dv.z);
-        // Radius projected to the screen at this depth, clamped; below one pixel HBAO sees nothing.
-        double radiusPx = s.radiusWorld * cam.PixelsPerUnit(depth) / double(sc);
-        radiusPx = std::min(radiusPx, maxRadiusPx);
-        planes[6][i] = radiusPx >= 1.0 ? float(radiusPx / double(s.steps)) : 0.0f;
-      }
-    }
+    if (twin) TangentRowsScalar(t, j0, j1);
+    else TangentRowsSimd(t, j0, j1);
   });
+  if (s.tangent == HbaoTangent::kNormal) NormalTangents(g, s, p);
+
+  // Radius in AO pixels: R * PixelsPerUnit(depth) / scale = radiusScale / depth (perspective).
+  const double ppu = perspective ? double(H) / (2.0 * std::tan(0.5 * cam.yfovRad)) : double(H) / cam.orthoHeight;
+  p.radiusScale = float(s.radiusWorld * ppu / sc);
+  p.maxRadiusPx = float(maxRadiusPx);
 
   // epsilon = 8u (D/F + 1) at the pixel's own depth D (kSinEpsilonUlps): D/F is the constant
   // H / (2 ey sc) for perspective (folded into the base, clamped here exactly as the kernels
@@ -241,7 +336,7 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
   // Pattern tables: entry (x % N, y % N) has rotation in [0, 2 pi / Nd) and jitter in (0, 1].
   const int n = s.patternSize > 0 ? s.patternSize : 1;
   p.patternSize = n;
-  p.tableRowLen = rowLen;
+  p.tableRowLen = RoundUp(w, 16);
   const int nd = s.directions;
   p.dirCos.assign(std::size_t(n) * nd * p.tableRowLen, 0.0f);
   p.dirSin.assign(p.dirCos.size(), 0.0f);
@@ -255,10 +350,10 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
       for (int dir = 0; dir < nd; ++dir) {
         const double theta = 2.0 * kPi * dir / nd + rot;
         const float c = float(std::cos(theta)), sn = float(std::sin(theta));
-        const std::size_t t = (std::size_t(pj) * nd + dir) * p.tableRowLen;
+        const std::size_t t0 = (std::size_t(pj) * nd + dir) * p.tableRowLen;
         for (std::ptrdiff_t x = e; x < p.tableRowLen; x += n) {
-          p.dirCos[t + x] = c;
-          p.dirSin[t + x] = sn;
+          p.dirCos[t0 + x] = c;
+          p.dirSin[t0 + x] = sn;
         }
       }
     }
@@ -268,10 +363,11 @@ Prepared Prepare(const GBuffer& g, const HbaoSettings& s) {
     for (int i = 0; i < kFalloffTableSize; ++i)
       p.falloffTable[i] = float(1.0 - std::pow(double(i) / (kFalloffTableSize - 1), s.falloff.power));
   }
-  return p;
 }
 
-Plane RunAo(const Prepared& p, const HbaoSettings& s) {
+// The horizon search into `out` (AO resolution, rows up to RoundUp(width, 16)); returns the
+// samples taken (directions x the steps of every working pixel).
+std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::ptrdiff_t outStride) {
   AoKernelArgs a;
   a.width = p.width;
   a.height = p.height;
@@ -284,13 +380,10 @@ Plane RunAo(const Prepared& p, const HbaoSettings& s) {
   a.perspective = p.perspective;
   a.sinEpsilonBase = p.sinEpsilonBase;
   a.sinEpsilonPerDepth = p.sinEpsilonPerDepth;
-  a.tux = p.tux.Origin();
-  a.tuy = p.tuy.Origin();
-  a.tuz = p.tuz.Origin();
-  a.tvx = p.tvx.Origin();
-  a.tvy = p.tvy.Origin();
-  a.tvz = p.tvz.Origin();
-  a.stepPx = p.step.Origin();
+  a.zu = p.zu.Origin();
+  a.zv = p.zv.Origin();
+  a.radiusScale = p.radiusScale;
+  a.maxRadiusPx = p.maxRadiusPx;
   a.directions = s.directions;
   a.steps = s.steps;
   a.patternSize = p.patternSize;
@@ -318,126 +411,126 @@ Plane RunAo(const Prepared& p, const HbaoSettings& s) {
         break;
     }
   }
-  // The output shares the stride too (it is only written at the pixel's own offset).
-  Padded out(p.width, p.height, 0, 0, a.stride);  // every row written up to RoundUp(width, 16)
-  a.out = out.Origin();
-  const bool twin = s.implementation == HbaoImplementation::kScalarTwin;
+  a.out = out;
+  a.outStride = outStride;
+  std::vector<std::int64_t>& rowSteps = p.rowSteps;
+  rowSteps.assign(std::size_t(p.height), 0);
+  a.rowSteps = rowSteps.data();
+  const bool twin = Twin(s);
   RunRows(p.height, [&](int y0, int y1) {
     if (twin) AoRowsScalar(a, y0, y1);
     else AoRowsSimd(a, y0, y1);
   });
-  Plane result(p.width, p.height);
-  RunRows(p.height, [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) std::memcpy(&result(0, y), out.Row(y), sizeof(float) * std::size_t(p.width));
+  std::int64_t steps = 0;
+  for (std::int64_t v : rowSteps) steps += v;  // integers: any order gives the same sum
+  return steps * s.directions;
+}
+
+// Gives `p` the size w x h, keeping its storage (and contents) when the size is already right.
+void Reshape(Plane& p, int w, int h) {
+  if (p.width != w || p.height != h) p = Plane(w, h);
+}
+
+// Copies rows [0, height) x [0, width) of a padded plane into a dense one.
+void ToPlane(const float* origin, std::ptrdiff_t stride, int width, int height, Plane& out) {
+  Reshape(out, width, height);
+  RunRows(height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      std::memcpy(&out(0, y), origin + std::ptrdiff_t(y) * stride, sizeof(float) * std::size_t(width));
   });
-  return result;
 }
 
 // Joint bilateral upsampling (Kopf, Cohen, Lischinski, Uyttendaele 2007, eq. 2):
-// A(p) = sum_q A_low(q) f(|p - q|) g(|D(p) - D(q)|) / k_p over the 2x2 low-resolution samples
-// around p, with f the bilinear tent (the separable spatial kernel of a 2x upsampling) and g the
-// relative-depth Gaussian of the blur; the full-resolution depth D guides. Written as
-// A(q0) + sum w (A(q) - A(q0)) / sum w so a constant image stays exactly constant. When every
-// weight vanishes (p lies on a surface none of its low-res neighbours saw) the neighbour closest
-// in depth is taken.
-Plane Upsample(const Plane& low, const Plane& lowDepth, const GBuffer& g, double sharpness) {
-  const int W = g.Width(), H = g.Height();
-  Plane out(W, H, 1.0f);
-  const float k = float(sharpness);
+// A(p) = sum_q A_low(q) f(|p - q|) g(L(p), L(q)) / k_p over the 2x2 low-resolution samples around p,
+// with f the bilinear tent (the separable spatial kernel of a 2x upsampling) and g the range weight
+// of the blur (hbao_kernels.h); the full-resolution guide L guides. Written as A(q0) + sum w (A(q) -
+// A(q0)) / sum w so a constant image stays exactly constant. When every weight vanishes (p lies on
+// a surface none of its low-res neighbours saw) the neighbour closest in log depth is taken.
+// `lowAo` (stride lowStride, like lowGuide) holds 1 on sky samples and the edge clamp columns;
+// writes rows [0, H) of `out`, columns up to 2 RoundUp(w, 16), with the guide's stride.
+void Upsample(const float* lowAo, const Padded& lowGuide, const Padded& guide, const HbaoSettings& s, int W, int H,
+              float* out) {
+  UpsampleArgs a;
+  a.width = W;
+  a.height = H;
+  a.lowWidth = (W + 1) / 2;
+  a.lowHeight = (H + 1) / 2;
+  a.lowAo = lowAo;
+  a.lowGuide = lowGuide.Origin();
+  a.lowStride = lowGuide.stride;
+  a.guide = guide.Origin();
+  a.out = out;
+  a.stride = guide.stride;
+  const bool twin = Twin(s);
   RunRows(H, [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) {
-      const int j0 = y / 2;
-      const float fy = (y & 1) ? 0.5f : 0.0f;  // low-res sample (i, j) sits at full-res (2i, 2j)
-      for (int x = 0; x < W; ++x) {
-        if (!IsHit(g, x, y)) continue;  // sky stays 1
-        const float z = g.depth(x, y);
-        const int i0 = x / 2;
-        const float fx = (x & 1) ? 0.5f : 0.0f;
-        const int is[2] = {i0, std::min(i0 + 1, low.width - 1)};
-        const int js[2] = {j0, std::min(j0 + 1, low.height - 1)};
-        const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
-        float sumW = 0.0f, sumWa = 0.0f, ref = 0.0f, bestDz = INFINITY, nearest = 1.0f;
-        bool haveRef = false;
-        for (int b = 0; b < 2; ++b) {
-          for (int c = 0; c < 2; ++c) {
-            const float zq = lowDepth(is[c], js[b]);
-            if (!(zq > 0.0f)) continue;
-            const float aq = low(is[c], js[b]);
-            const float dz = std::abs(zq - z) / z;
-            if (dz < bestDz) {
-              bestDz = dz;
-              nearest = aq;
-            }
-            const float spatial = wx[c] * wy[b];
-            if (!(spatial > 0.0f)) continue;
-            const float dd = k * dz;
-            const float e = -(dd * dd);
-            const float w = e >= kWeightCutoffArg ? spatial * ExpNegScalar(e) : 0.0f;
-            // The reference is the first sample that carries weight, so samples cut off to 0
-            // (across a depth edge) change nothing, not even the rounding of ref + sum / sumW.
-            if (!haveRef && w > 0.0f) {
-              ref = aq;
-              haveRef = true;
-            }
-            sumW += w;
-            sumWa += w * (aq - ref);
-          }
-        }
-        float v = nearest;
-        if (haveRef && sumW > 1e-20f) v = ref + sumWa / sumW;  // 1e-20: far above denormals
-        out(x, y) = std::min(std::max(v, 0.0f), 1.0f);
-      }
-    }
+    if (twin) UpsampleRowsScalar(a, y0, y1);
+    else UpsampleRowsSimd(a, y0, y1);
   });
-  return out;
 }
 
-Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
-  const int W = g.Width(), H = g.Height();
+// Separable cross-bilateral blur (X then Y) of `src` (full resolution, the guide's stride and
+// apron; its apron is set here) into the dense plane `out`, clamped to [0, 1], sky 1; `tmp` holds
+// the X pass.
+void Blur(Padded& src, const Padded& guide, const HbaoSettings& s, Padded& tmp, Plane& out) {
+  const int W = guide.width, H = guide.height;
   const int r = s.blurRadius;
-  const int apron = int(RoundUp(std::max(r, 1), 16));
-  Padded a(W, H, apron, apron), b(W, H, apron, apron), depth(W, H, apron, apron);
-  // Apron: AO 1 and depth 0 (= sky, weight 0), so no tap reaches outside the image.
-  RunRows(H + 2 * apron, [&](int r0, int r1) {
-    for (int rr = r0; rr < r1; ++rr) {
-      const int y = rr - apron;
-      float* rows[3] = {a.Row(y), b.Row(y), depth.Row(y)};
-      for (int q = 0; q < 3; ++q) std::fill(rows[q] - apron, rows[q] - apron + a.stride, q == 2 ? 0.0f : 1.0f);
-      if (y < 0 || y >= H) continue;
-      std::memcpy(rows[0], &in(0, y), sizeof(float) * std::size_t(W));
-      for (int x = 0; x < W; ++x) rows[2][x] = IsHit(g, x, y) ? g.depth(x, y) : 0.0f;
-    }
-  });
+  AO_CHECK(r >= 1 && src.stride == guide.stride && src.apronX >= r && src.apronY >= r && guide.apronY >= r);
+  tmp.Reset(W, H, src.apronX, src.apronY);
+  AO_CHECK(tmp.stride == guide.stride);
   // Gaussian of sigma = (radius + 1) / 2, as in NVIDIA's HBAO blur (the kernel's edge at ~2 sigma).
   const double sigma = 0.5 * (r + 1);
   std::vector<float> spatial(std::size_t(r) + 1);
-  for (int o = 0; o <= r; ++o) spatial[o] = float(double(o) * o / (2.0 * sigma * sigma));
+  for (int o = 0; o <= r; ++o) spatial[o] = float(std::exp(-double(o) * o / (2.0 * sigma * sigma)));
   BlurKernelArgs args;
   args.width = W;
   args.height = H;
-  args.stride = a.stride;
-  args.depth = depth.Origin();
+  args.stride = guide.stride;
+  args.guide = guide.Origin();
   args.radius = r;
-  args.sharpness = float(s.blurSharpness);
   args.spatial = spatial.data();
-  const bool twin = s.implementation == HbaoImplementation::kScalarTwin;
-  for (int pass = 0; pass < 2; ++pass) {
-    args.vertical = pass == 1;
-    args.src = pass == 0 ? a.Origin() : b.Origin();
-    args.dst = pass == 0 ? b.Origin() : a.Origin();
-    RunRows(H, [&](int y0, int y1) {
-      if (twin) BlurRowsScalar(args, y0, y1);
-      else BlurRowsSimd(args, y0, y1);
+  const bool twin = Twin(s);
+  // X pass: src's apron columns are finite (weight 0 there: the guide is sky), its rows set here.
+  args.src = src.Origin();
+  args.dst = tmp.Origin();
+  const std::size_t xScratch = BlurXScratchFloats(args);
+  RunRows(H, [&](int y0, int y1) {
+    src.Fill(y0, y1, -src.apronX, 0, 1.0f);
+    src.Fill(y0, y1, W, src.RowEnd(), 1.0f);
+    if (twin) BlurXRowsScalar(args, y0, y1);
+    else BlurXRowsSimd(args, y0, y1, BlurScratch(xScratch));
+  });
+  // Y pass: reads r rows of tmp's apron (finite, weight 0).
+  tmp.Fill(-tmp.apronY, 0, 0, RoundUp(W, 16), 1.0f);
+  tmp.Fill(H, H + tmp.apronY, 0, RoundUp(W, 16), 1.0f);
+  Reshape(out, W, H);
+  args.src = tmp.Origin();
+  args.dst = nullptr;
+  args.out = out.data.data();
+  if (twin) {
+    RunRows(H, [&](int y0, int y1) { BlurYRowsScalar(args, y0, y1); });
+  } else {
+    const std::size_t yScratch = BlurYScratchFloats(args);
+    const int strips = int((RoundUp(W, 16) + kBlurStrip - 1) / kBlurStrip);
+    const int bands = (H + kBlurBandRows - 1) / kBlurBandRows;
+    ParallelFor(0, std::int64_t(strips) * bands, 1, [&](std::int64_t b0, std::int64_t b1) {
+      for (std::int64_t b = b0; b < b1; ++b) {
+        const int band = int(b / strips), strip = int(b % strips);
+        const int y0 = band * kBlurBandRows, y1 = std::min(H, y0 + kBlurBandRows);
+        const int x0 = strip * kBlurStrip, x1 = int(std::min<std::ptrdiff_t>(RoundUp(W, 16), x0 + kBlurStrip));
+        BlurYBlockSimd(args, y0, y1, x0, x1, BlurScratch(yScratch));
+      }
     });
   }
-  Plane out(W, H);
-  RunRows(H, [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) {
-      const float* row = a.Row(y);
-      for (int x = 0; x < W; ++x) out(x, y) = std::min(std::max(row[x], 0.0f), 1.0f);
-    }
+}
+
+// A copy of `ao` with the guide's stride and apron (the blur's input).
+Padded PadLike(const Plane& ao, const Padded& guide) {
+  Padded p(ao.width, ao.height, guide.apronX, guide.apronY);
+  AO_CHECK(p.stride == guide.stride);
+  RunRows(ao.height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) std::memcpy(p.Row(y), &ao(0, y), sizeof(float) * std::size_t(ao.width));
   });
-  return out;
+  return p;
 }
 
 }  // namespace
@@ -445,22 +538,42 @@ Plane Blur(const Plane& in, const GBuffer& g, const HbaoSettings& s) {
 Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings) {
   settings.Validate();
   AO_CHECK(ao.SameSize(gbuffer.depth));
-  if (settings.blurRadius > 0) return Blur(ao, gbuffer, settings);
-  Plane out = ao;  // radius 0 copies, but sky still comes out as 1 like every other stage
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x)
-      if (!IsHit(gbuffer, x, y)) out(x, y) = 1.0f;
+  if (settings.blurRadius == 0) {
+    Plane out = ao;  // radius 0 copies, but sky still comes out as 1 like every other stage
+    for (int y = 0; y < out.height; ++y)
+      for (int x = 0; x < out.width; ++x)
+        if (!IsHit(gbuffer, x, y)) out(x, y) = 1.0f;
+    return out;
+  }
+  const int apron = BlurApron(settings);
+  Padded guide(gbuffer.Width(), gbuffer.Height(), apron, apron);
+  BuildGuides(gbuffer, settings, 1, &guide, nullptr, nullptr, 0);
+  Padded src = PadLike(ao, guide), tmp;
+  Plane out;
+  Blur(src, guide, settings, tmp, out);
   return out;
 }
 
 Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings) {
   settings.Validate();
-  const int w = (gbuffer.Width() + 1) / 2, h = (gbuffer.Height() + 1) / 2;
+  const int W = gbuffer.Width(), H = gbuffer.Height();
+  const int w = (W + 1) / 2, h = (H + 1) / 2;
   AO_CHECK(lowAo.width == w && lowAo.height == h);
-  Plane lowDepth(w, h, 0.0f);
-  for (int j = 0; j < h; ++j)
-    for (int i = 0; i < w; ++i) lowDepth(i, j) = IsHit(gbuffer, 2 * i, 2 * j) ? gbuffer.depth(2 * i, 2 * j) : 0.0f;
-  return Upsample(lowAo, lowDepth, gbuffer, settings.blurSharpness);
+  Padded guide(W, H, 16, 16);
+  Padded lowGuide(w, h, 0, 0);
+  BuildGuides(gbuffer, settings, 2, &guide, nullptr, &lowGuide, lowGuide.stride);
+  Padded low(w, h, 0, 0, lowGuide.stride);
+  for (int j = 0; j < h; ++j) {
+    float* row = low.Row(j);
+    const float* lg = lowGuide.Row(j);
+    for (int i = 0; i < w; ++i) row[i] = lg[i] < kGuideSky ? lowAo(i, j) : 1.0f;  // sky samples hold 1
+    std::fill(row + w, row + RoundUp(w, 16) + 16, row[w - 1]);
+  }
+  Padded full(W, H, 16, 16);
+  Upsample(low.Origin(), lowGuide, guide, settings, W, H, full.Origin());
+  Plane out;
+  ToPlane(full.Origin(), full.stride, W, H, out);
+  return out;
 }
 
 void HbaoSettings::Validate() const {
@@ -482,7 +595,15 @@ void HbaoSettings::Validate() const {
   if (patternSize < 0 || patternSize > 64) bad("pattern", fmt::format("{} is outside [0, 64]", patternSize));
 }
 
+
 HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings) {
+  HbaoWorkspace workspace;
+  HbaoResult result;
+  RunHbao(gbuffer, settings, workspace, result);
+  return result;
+}
+
+void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace& workspace, HbaoResult& result) {
   settings.Validate();
   gbuffer.camera.Validate("hbao: G-buffer");
   if (gbuffer.Width() != gbuffer.camera.width || gbuffer.Height() != gbuffer.camera.height || gbuffer.depth.empty())
@@ -490,32 +611,50 @@ HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings) {
   if (settings.tangent == HbaoTangent::kNormal && settings.normals == HbaoNormals::kGBuffer &&
       (!gbuffer.nx.SameSize(gbuffer.depth) || !gbuffer.ny.SameSize(gbuffer.depth) || !gbuffer.nz.SameSize(gbuffer.depth)))
     throw Error("hbao: --normals gbuffer needs the G-buffer's N channels");
-  HbaoResult result;
-  result.target = settings.implementation == HbaoImplementation::kScalarTwin ? "scalar-twin" : SimdTargetName();
+  HbaoWorkspace::Buffers& b = workspace.buffers();
+  result.target = Twin(settings) ? "scalar-twin" : SimdTargetName();
+  const int W = gbuffer.Width(), H = gbuffer.Height();
+  const bool half = settings.resolution == HbaoResolution::kHalf;
+  const bool blur = settings.blurRadius > 0;
   const double t0 = NowMs();
-  const Prepared p = Prepare(gbuffer, settings);
+  Prepared p(b);
+  Prepare(gbuffer, settings, half || blur, p);
   const double t1 = NowMs();
-  result.rawAccessibility = RunAo(p, settings);
+  // Half resolution: the AO goes to a low-res plane with the low guide's stride (the upsampling
+  // reads both); full resolution: straight into the blur's input.
+  if (half) b.ao.Reset(p.width, p.height, 0, 0, p.depth.stride);
+  else if (blur) b.ao.Reset(W, H, p.guide.apronX, p.guide.apronY);
+  else b.ao.Reset(W, H, 0, 0);
+  result.samples = RunAo(p, settings, b.ao.Origin(), b.ao.stride);
+  ToPlane(b.ao.Origin(), b.ao.stride, p.width, p.height, result.rawAccessibility);
   const double t2 = NowMs();
-  std::int64_t active = 0;
-  for (int y = 0; y < p.height; ++y)
-    for (int x = 0; x < p.width; ++x) active += p.depthAo(x, y) > 0.0f ? 1 : 0;
-  result.samples = active * settings.directions * settings.steps;
-  Plane full;
-  if (p.scale == 2) {
-    full = Upsample(result.rawAccessibility, p.depthAo, gbuffer, settings.blurSharpness);
-  } else {
-    full = result.rawAccessibility;
+  if (half) {
+    RunRows(p.height, [&](int y0, int y1) {  // the edge clamp columns (UpsampleArgs)
+      for (int y = y0; y < y1; ++y)
+        std::fill(b.ao.Row(y) + p.width, b.ao.Row(y) + RoundUp(p.width, 16) + 16, b.ao.Row(y)[p.width - 1]);
+    });
+    b.full.Reset(W, H, p.guide.apronX, p.guide.apronY);
+    Upsample(b.ao.Origin(), p.lowGuide, p.guide, settings, W, H, b.full.Origin());
   }
   const double t3 = NowMs();
-  result.accessibility = settings.blurRadius > 0 ? Blur(full, gbuffer, settings) : std::move(full);
+  Padded& beforeBlur = half ? b.full : b.ao;
+  if (blur) Blur(beforeBlur, p.guide, settings, b.tmp, result.accessibility);
+  else if (half) ToPlane(b.full.Origin(), b.full.stride, W, H, result.accessibility);
+  else result.accessibility = result.rawAccessibility;
   const double t4 = NowMs();
   result.timings.prepareMs = t1 - t0;
   result.timings.aoMs = t2 - t1;
   result.timings.upsampleMs = t3 - t2;
   result.timings.blurMs = t4 - t3;
   result.timings.totalMs = t4 - t0;
-  return result;
+  // Compulsory traffic, each plane once (HbaoTraffic).
+  const double px = double(W) * H, apx = double(p.width) * p.height, f = sizeof(float);
+  const double idBytes = gbuffer.id.SameSize(gbuffer.depth) ? f : 0.0;
+  result.traffic.prepareBytes = (f + idBytes) * px + (half || blur ? f * px : 0.0) + f * apx * (half ? 2.0 : 1.0) +
+                                3.0 * f * apx;  // G-buffer in; guide, depth (+ low guide) out; tangents
+  result.traffic.aoBytes = 4.0 * f * apx + 2.0 * f * apx;  // depth, zu, zv in, AO out; the raw copy
+  result.traffic.upsampleBytes = half ? 2.0 * f * apx + 2.0 * f * px : 0.0;
+  result.traffic.blurBytes = blur ? 6.0 * f * px : 0.0;  // X: AO, guide in, tmp out; Y: the same
 }
 
 // --- SIMD target selection ------------------------------------------------------------------

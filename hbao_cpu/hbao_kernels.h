@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace ao::hbao_detail {
 
@@ -26,25 +27,130 @@ constexpr float kSinEpsilonMax = 1e-2f;
 // |H|^2 floor before the division, so a sample on the centre texel never divides 0 by 0.
 constexpr float kMinLength2 = 1e-30f;
 
-// All planes share `stride` (floats per row, a multiple of 16) and point at pixel (0,0); each has
-// an apron of at least `apron` pixels on every side (depth: replicated edges for the clamp
-// policy, the sky marker 0 for the unoccluded policy) and rows are readable up to
-// x = RoundUp(width, 16) - 1 + apron. View-space positions are reconstructed from depth and the
-// projection: S = ((kx i + cx) g, (ky j + cy) g, -depth) at AO texel (i, j), with g = depth for a
-// perspective camera and g = 1 for an orthographic one.
+// --- conventions shared by every kernel -----------------------------------------------------
+// Planes are float, row-major with a row stride that is a multiple of 16 floats, and the pointers
+// given point at pixel (0, 0); "padded" rows may be read and written up to RoundUp(width, 16) + 16
+// and carry an apron where a kernel says so. A pixel is geometry when its depth z is > 0 and finite
+// and its id (when given) is >= 0 (hbao.h); kernels mark anything else as sky.
+// Min/Max in the twins are written as x86's MINPS/MAXPS (the second operand on ties and NaN), and
+// no kernel lets +0 and -0 meet in one, so every Highway target agrees with them.
+inline float MinF(float a, float b) { return a < b ? a : b; }
+inline float MaxF(float a, float b) { return a > b ? a : b; }
+inline std::uint32_t FloatBits(float v) {
+  std::uint32_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+inline float BitsFloat(std::uint32_t b) {
+  float v;
+  std::memcpy(&v, &b, sizeof v);
+  return v;
+}
+
+// --- the filters' range weight ---------------------------------------------------------------
+// The guide of both filters is L = s ln z (s = kGuideScalePerSharpness * sharpness) with sky (and
+// every apron) at kGuideSky, so the range weight of two pixels is exp(-(k ln(z_q / z_p))^2):
+// the relative-depth Gaussian of the HBAO paper's blur (to first order (z_q - z_p) / z_p), but
+// symmetric in p and q, which lets the blur compute each pair's weight once for both pixels.
+// With t = (L_q - L_p)^2 = (k ln(z_q/z_p))^2 log2(e) 2^23, the weight 2^(-t / 2^23) is built by
+// Schraudolph's construction (Neural Computation 11(4), 1999): the float whose bits are the
+// integer 127 * 2^23 - t, i.e. 2^n (1 + f) for -t/2^23 = n + f: piecewise linear between the
+// powers of two, exact at integer exponents, at most 6.1% above exp (a smooth, monotone bell, which
+// is all a filter weight needs). The integer comes from the float 127 * 2^23 - t by bit shifts
+// (every such float lies in [2^29, 2^30), where float -> int is a shift), so SIMD and scalar agree
+// on every target. Weights below exp(-40) = 4e-18 are exactly 0 (t > kRangeCutoff): invisible next
+// to the centre's weight 1, and their products with AO differences would be denormal.
+constexpr float kGuideScalePerSharpness = 3478.8221f;  // sqrt(log2(e) * 2^23)
+constexpr float kGuideSky = 1e30f;                     // (1e30 - L)^2 = inf: weight 0 against sky
+constexpr float kRangeOne = 1065353216.0f;             // 127 * 2^23, the bits of 1.0f
+constexpr float kRangeCutoff = 484088126.0f;           // 40 log2(e) 2^23
+constexpr std::uint32_t kRangeBitsOffset = 0x60000000u;  // (bits(v) << 6) - this = int(v), v in [2^29, 2^30)
+inline float RangeWeightScalar(float t) {
+  if (!(t <= kRangeCutoff)) return 0.0f;
+  return BitsFloat((FloatBits(kRangeOne - t) << 6) - kRangeBitsOffset);
+}
+
+// ln z for z > 0 finite: z = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(u) with
+// u = (m - 1)/(m + 1), |u| <= 0.172, by its series to u^9 (truncation 2 |u|^11 / 11 < 6e-10).
+// Subnormal z gives a finite, wrong value (as the SIMD version does). Used only for the guide.
+constexpr float kLn2 = 0.693147180559945309f;
+constexpr float kSqrt2 = 1.41421356237309505f;
+inline float LnScalar(float z) {
+  const std::uint32_t bits = FloatBits(z);
+  std::int32_t e = std::int32_t(bits >> 23) - 127;
+  float m = BitsFloat((bits & 0x007FFFFFu) | 0x3F800000u);
+  if (m > kSqrt2) {
+    m = m * 0.5f;
+    e = e + 1;
+  }
+  const float u = (m - 1.0f) / (m + 1.0f);
+  const float u2 = u * u;
+  float p = u2 * (1.0f / 9.0f) + (1.0f / 7.0f);
+  p = p * u2 + (1.0f / 5.0f);
+  p = p * u2 + (1.0f / 3.0f);
+  p = p * u2 + 1.0f;
+  return float(e) * kLn2 + (u + u) * p;
+}
+
+// --- prepare: one pass over the G-buffer rows ------------------------------------------------
+// For every full-resolution row y in [y0, y1): the guide row (when `guide` is set): L = s ln z on
+// geometry, kGuideSky on sky, columns [0, width); and for rows with y % scale == 0 the AO-resolution
+// row j = y / scale: depth (z on geometry, 0 on sky) at columns i in [0, aoWidth), i.e. full-res
+// column scale * i, and (when `lowGuide` is set) the guide there. Nothing else is written (hbao.cpp
+// fills the aprons).
+struct PrepareArgs {
+  int width = 0, height = 0;      // full resolution
+  int scale = 1;                  // 1 or 2 (half resolution: the top-left sample of each 2x2 block)
+  int aoWidth = 0;                // ceil(width / scale)
+  const float* depth = nullptr;   // dense, width x height
+  const std::int32_t* id = nullptr;  // dense, or nullptr when the G-buffer has no id plane
+  float guideScale = 0;           // s
+  float* guide = nullptr;         // padded full-res rows, stride guideStride; nullptr = none
+  std::ptrdiff_t guideStride = 0;
+  float* aoDepth = nullptr;       // padded AO-res rows, stride aoStride; nullptr = none
+  float* lowGuide = nullptr;      // padded AO-res rows, stride aoStride; nullptr = none
+  std::ptrdiff_t aoStride = 0;
+};
+
+// Depth-gradient tangent frames at AO resolution (Schueler 2005's one-sided differences, the
+// smaller one as in the original HBAO). dP/du = a_u + r zu and dP/dv = a_v + r zv, with r the
+// pixel's ray (kx i + cx, ky j + cy, -1) and a_u = (kx z, 0, 0), a_v = (0, ky z, 0) for a
+// perspective camera, r = (0, 0, -1), a_u = (kx, 0, 0), a_v = (0, ky, 0) for an orthographic one;
+// only the depth slopes zu, zv are stored. A one-sided difference D = P(i+1) - P(i) lies in the
+// span of a_u and r, so D = (z_n / z) dP/du exactly on a plane: zu = (z_n - z) z / z_n
+// (perspective) or z_n - z (ortho); symmetrically for the backward one. No geometry neighbour
+// (sky, or outside the image): zu = 0. Rows [j0, j1) of zu and zv, columns up to RoundUp(width, 16)
+// (0 past the width and on sky).
+struct TangentArgs {
+  int width = 0, height = 0;      // AO resolution
+  std::ptrdiff_t stride = 0;
+  const float* depth = nullptr;   // padded AO-res depth (0 = sky), apron >= 1 in both axes
+  float kx = 0, cx = 0, ky = 0, cy = 0;
+  bool perspective = true;
+  float* zu = nullptr;            // same stride
+  float* zv = nullptr;
+};
+
+// All AO planes share `stride` and point at pixel (0,0). `depth` has an apron of at least
+// `apron` pixels on every side (replicated edges for the clamp policy, the sky marker 0 for the
+// unoccluded policy) and rows are readable up to x = RoundUp(width, 16) - 1 + apron. View-space
+// positions are reconstructed from depth and the projection: S = ((kx i + cx) g, (ky j + cy) g,
+// -depth) at AO texel (i, j), with g = depth for a perspective camera and g = 1 for an orthographic
+// one; tangents from zu, zv (TangentArgs). The projected radius is radiusPx = min(radiusScale /
+// depth (perspective) or radiusScale (ortho), maxRadiusPx) AO pixels; a pixel with radiusPx < 1 (or
+// sky, or past the width) does no work and gets A = 1; the others take n = min(steps,
+// floor(radiusPx)) steps of radiusPx / n pixels, so no two steps sample the same texel for lack of
+// radius.
 struct AoKernelArgs {
   int width = 0, height = 0;      // AO resolution
   std::ptrdiff_t stride = 0;
   const float* depth = nullptr;   // linear depth, > 0 on geometry, 0 = sky / off-screen
   float kx = 0, cx = 0, ky = 0, cy = 0;
   bool perspective = true;
-  const float* tux = nullptr;     // dP/du per AO pixel (tangent frame), view units
-  const float* tuy = nullptr;
-  const float* tuz = nullptr;
-  const float* tvx = nullptr;     // dP/dv per AO pixel
-  const float* tvy = nullptr;
-  const float* tvz = nullptr;
-  const float* stepPx = nullptr;  // per pixel step length in AO pixels; 0 = A is 1 (sky, R < 1 px)
+  const float* zu = nullptr;      // depth slopes of the tangent frame (TangentArgs)
+  const float* zv = nullptr;
+  float radiusScale = 0;          // R * pixels per unit at depth 1 (perspective) or R * pixels per unit
+  float maxRadiusPx = 1;          // the cap of radiusPx, >= 1
   int directions = 1, steps = 1;
   int patternSize = 1;            // >= 1; pixel (x, y) uses pattern entry (x % N, y % N)
   std::ptrdiff_t tableRowLen = 0;  // >= RoundUp(width, 16)
@@ -60,47 +166,63 @@ struct AoKernelArgs {
   const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize >= 2;
                                         // only read at [i, i + 1], i in [0, n - 2]
   int falloffTableSize = 0;
-  float* out = nullptr;           // accessibility, same stride; rows written up to RoundUp(width, 16)
+  float* out = nullptr;           // accessibility, stride outStride; rows written up to RoundUp(width, 16)
+  std::ptrdiff_t outStride = 0;
+  std::int64_t* rowSteps = nullptr;  // [y]: sum over the row's working pixels of n (may be nullptr)
 };
 
-// One pass of the separable cross-bilateral blur. src/depth/dst share `stride` and point at
-// pixel (0,0); src and depth have an apron of >= radius pixels (X pass: columns; Y pass: rows)
-// where depth is 0 (= sky, weight 0). Rows are processed up to x = RoundUp(width, 16) - 1.
+// Joint bilateral upsampling (hbao.cpp, Upsample) of full-resolution rows [y0, y1). Low-res sample
+// (i, j) sits at full-res (2i, 2j); lowAo/lowGuide rows are readable at columns [0, RoundUp(lowWidth,
+// 16) + 1), the columns from lowWidth on holding column lowWidth - 1 (edge clamp), and lowAo is 1
+// on sky samples. Output columns up to 2 RoundUp(lowWidth, 16) - 1 are written; those >= width and
+// sky pixels get 1.
+struct UpsampleArgs {
+  int width = 0, height = 0;       // full resolution
+  int lowWidth = 0, lowHeight = 0;  // ceil(width / 2), ceil(height / 2)
+  const float* lowAo = nullptr;
+  const float* lowGuide = nullptr;
+  std::ptrdiff_t lowStride = 0;
+  const float* guide = nullptr;    // full-res guide, stride stride
+  float* out = nullptr;            // stride stride
+  std::ptrdiff_t stride = 0;
+};
+
+// One pass of the separable cross-bilateral blur (hbao.cpp, Blur). src, guide and dst share
+// `stride` and point at pixel (0,0); src and guide have an apron of >= radius pixels on every side
+// (guide kGuideSky there, src finite), rows are processed up to x = RoundUp(width, 16) - 1.
+// The X pass writes dst unclamped (sky 1); the Y pass writes the clamped result, sky 1, into the
+// dense `out` plane (width floats per row).
 struct BlurKernelArgs {
   int width = 0, height = 0;
   std::ptrdiff_t stride = 0;
   const float* src = nullptr;
-  const float* depth = nullptr;   // linear depth, > 0 on geometry, 0 on sky
-  float* dst = nullptr;
-  int radius = 0;
-  float sharpness = 0;
-  const float* spatial = nullptr;  // [|o|] = o^2 / (2 sigma^2), o in [0, radius]
-  bool vertical = false;
+  const float* guide = nullptr;
+  float* dst = nullptr;            // X pass
+  float* out = nullptr;            // Y pass: dense rows
+  int radius = 0;                  // >= 1
+  const float* spatial = nullptr;  // [o] = exp(-o^2 / (2 sigma^2)), o in [0, radius]
 };
 
-// Rows [y0, y1) of the AO kernel. Scalar twin and Highway dispatch; bit-identical results.
+// Scalar twins and Highway dispatch; each pair gives bit-identical results on every target.
+void PrepareRowsScalar(const PrepareArgs& a, int y0, int y1);
+void PrepareRowsSimd(const PrepareArgs& a, int y0, int y1);
+void TangentRowsScalar(const TangentArgs& a, int j0, int j1);
+void TangentRowsSimd(const TangentArgs& a, int j0, int j1);
 void AoRowsScalar(const AoKernelArgs& a, int y0, int y1);
 void AoRowsSimd(const AoKernelArgs& a, int y0, int y1);
-void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1);
-void BlurRowsSimd(const BlurKernelArgs& a, int y0, int y1);
+void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1);
+void UpsampleRowsSimd(const UpsampleArgs& a, int y0, int y1);
+void BlurXRowsScalar(const BlurKernelArgs& a, int y0, int y1);
+void BlurYRowsScalar(const BlurKernelArgs& a, int y0, int y1);
+// The SIMD blur computes each pair weight once for both pixels of the pair, in `scratch`:
+// BlurXScratchFloats(a) floats for BlurXRowsSimd, BlurYScratchFloats(a) for one BlurYBlockSimd
+// call, which covers rows [y0, y1) and columns [x0, x1) (x0 a multiple of 16, x1 - x0 <= kBlurStrip).
+constexpr int kBlurBlock = 512;  // X pass: columns per block of pair weights (14 KB at radius 7: L1)
+constexpr int kBlurStrip = 128;  // Y pass: columns per strip (ring of 8 x 7 rows: 29 KB at radius 7: L1)
+std::size_t BlurXScratchFloats(const BlurKernelArgs& a);
+std::size_t BlurYScratchFloats(const BlurKernelArgs& a);
+void BlurXRowsSimd(const BlurKernelArgs& a, int y0, int y1, float* scratch);
+void BlurYBlockSimd(const BlurKernelArgs& a, int y0, int y1, int x0, int x1, float* scratch);
 const char* SimdTargetName();  // the target HWY_DYNAMIC_DISPATCH picks now
-
-// exp(x) for x <= 0 by 2^(x log2 e) with a degree-5 Taylor polynomial for 2^f, f in [0,1)
-// (truncation error ln2^6/6! * 2 < 3.1e-4 relative: ample for filter weights, and cheap);
-// x < -87 is clamped to -87. The SIMD kernel evaluates the same operations, so both are equal.
-float ExpNegScalar(float x);
-
-constexpr float kLog2e = 1.44269504088896341f;
-// ln(2)^k / k!, k = 1..5: Taylor coefficients of 2^f = exp(f ln 2).
-constexpr float kExp2C1 = 0.693147180559945309f;
-constexpr float kExp2C2 = 0.240226506959100712f;
-constexpr float kExp2C3 = 0.0555041086648215800f;
-constexpr float kExp2C4 = 0.00961812910762847717f;
-constexpr float kExp2C5 = 0.00133335581464284434f;
-constexpr float kExpMinArg = -87.0f;
-// Filter weights below exp(-40) = 4e-18 are set to 0: relative to the centre's weight 1 they are
-// invisible in float, and their products with AO differences would be denormal (a ~100x slower
-// path on x86) -- near-zero weights are the common case across depth edges.
-constexpr float kWeightCutoffArg = -40.0f;
 
 }  // namespace ao::hbao_detail

@@ -1,6 +1,5 @@
-// Scalar twins of the HBAO kernels: the plain C++ statement of the algorithm, in the same
+// Scalar twins of the HBAO kernels: the plain C++ statement of each algorithm, in the same
 // operation order as hbao_simd.cpp so both give bit-identical floats (built with -ffp-contract=off).
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -9,47 +8,104 @@
 
 namespace ao::hbao_detail {
 
-float ExpNegScalar(float x) {
-  const float xc = std::max(x, kExpMinArg);
-  const float y = xc * kLog2e;
-  const float n = std::floor(y);
-  const float f = y - n;
-  float p = kExp2C5;
-  p = p * f + kExp2C4;
-  p = p * f + kExp2C3;
-  p = p * f + kExp2C2;
-  p = p * f + kExp2C1;
-  p = p * f + 1.0f;
-  const std::int32_t bits = (static_cast<std::int32_t>(n) + 127) << 23;  // 2^n, n in [-126, 0]
-  float scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return p * scale;
-}
-
 namespace {
+
+std::ptrdiff_t RoundUp16(std::ptrdiff_t v) { return (v + 15) / 16 * 16; }
+
+bool IsGeometry(float z, const std::int32_t* id, std::ptrdiff_t k) {
+  return z > 0.0f && z < INFINITY && (id == nullptr || id[k] >= 0);
+}
 
 float Falloff(const AoKernelArgs& a, float h2) {
   switch (a.falloff) {
-    case kFalloffQuadratic: return 1.0f - h2 * a.invRadius2;  // NVIDIA's HBAO shader: 1 - s^2
-    case kFalloffLinear: return 1.0f - std::sqrt(h2) * a.invRadius;
+    case kFalloffQuadratic:
+      return 1.0f - h2 * a.invRadius2;  // NVIDIA's HBAO shader: 1 - s^2
+    case kFalloffLinear:
+      return 1.0f - std::sqrt(h2) * a.invRadius;
     case kFalloffTable: {
       // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD == scalar). Only called
       // for valid samples (0 < h2 <= R^2), so i is in [0, n - 2]; the SIMD kernel gathers index 0
       // on its invalid lanes instead, and discards them.
-      const float s = std::min(std::sqrt(h2) * a.invRadius, 1.0f);
+      const float s = MinF(std::sqrt(h2) * a.invRadius, 1.0f);
       const float fi = s * float(a.falloffTableSize - 1);
-      const float i0 = std::min(std::floor(fi), float(a.falloffTableSize - 2));
+      const float i0 = MinF(std::floor(fi), float(a.falloffTableSize - 2));
       const float frac = fi - i0;
       const int i = static_cast<int>(i0);
       const float w0 = a.falloffTable[i];
       const float w1 = a.falloffTable[i + 1];
       return w0 + (w1 - w0) * frac;
     }
-    default: return 1.0f;
+    default:
+      return 1.0f;
   }
 }
 
 }  // namespace
+
+void PrepareRowsScalar(const PrepareArgs& a, int y0, int y1) {
+  const float s = a.guideScale;
+  for (int y = y0; y < y1; ++y) {
+    const std::ptrdiff_t rowIn = std::ptrdiff_t(y) * a.width;
+    const float* depth = a.depth + rowIn;
+    const std::int32_t* id = a.id != nullptr ? a.id + rowIn : nullptr;
+    if (a.guide != nullptr) {
+      float* g = a.guide + std::ptrdiff_t(y) * a.guideStride;
+      for (int x = 0; x < a.width; ++x) g[x] = IsGeometry(depth[x], id, x) ? s * LnScalar(depth[x]) : kGuideSky;
+    }
+    if (y % a.scale != 0 || (a.aoDepth == nullptr && a.lowGuide == nullptr)) continue;
+    const std::ptrdiff_t rowAo = std::ptrdiff_t(y / a.scale) * a.aoStride;
+    for (int i = 0; i < a.aoWidth; ++i) {
+      const int x = i * a.scale;
+      const bool hit = IsGeometry(depth[x], id, x);
+      if (a.aoDepth != nullptr) a.aoDepth[rowAo + i] = hit ? depth[x] : 0.0f;
+      if (a.lowGuide != nullptr) a.lowGuide[rowAo + i] = hit ? s * LnScalar(depth[x]) : kGuideSky;
+    }
+  }
+}
+
+void TangentRowsScalar(const TangentArgs& a, int j0, int j1) {
+  const std::ptrdiff_t stride = a.stride;
+  const std::ptrdiff_t rowLen = RoundUp16(a.width);
+  for (int j = j0; j < j1; ++j) {
+    for (std::ptrdiff_t i = 0; i < rowLen; ++i) {
+      const std::ptrdiff_t c = std::ptrdiff_t(j) * stride + i;
+      const float z0 = a.depth[c];
+      if (!(i < a.width && z0 > 0.0f)) {
+        a.zu[c] = 0.0f;
+        a.zv[c] = 0.0f;
+        continue;
+      }
+      const float rx = a.perspective ? a.kx * float(i) + a.cx : 0.0f;
+      const float ry = a.perspective ? a.ky * float(j) + a.cy : 0.0f;
+      // One axis: forward neighbour zf, backward zb; |D|^2 of each one-sided difference; the
+      // backward one wins only when strictly shorter (as the original's forward-first order).
+      auto slope = [&](float zf, bool fValid, float zb, bool bValid, bool horizontal) {
+        const float df = zf - z0, db = z0 - zb;
+        float lf, lb;
+        if (a.perspective) {
+          const float k = horizontal ? a.kx : a.ky;
+          const float pf = k * zf + (horizontal ? rx : ry) * df, qf = (horizontal ? ry : rx) * df;
+          const float pb = k * zb + (horizontal ? rx : ry) * db, qb = (horizontal ? ry : rx) * db;
+          lf = (pf * pf + qf * qf) + df * df;
+          lb = (pb * pb + qb * qb) + db * db;
+        } else {
+          const float k = horizontal ? a.kx : a.ky;
+          lf = k * k + df * df;
+          lb = k * k + db * db;
+        }
+        if (!fValid && !bValid) return 0.0f;
+        const bool useB = bValid && (!fValid || lb < lf);
+        const float d = useB ? db : df;
+        const float zn = useB ? zb : zf;
+        return a.perspective ? d * (z0 / zn) : d;
+      };
+      const float zr = a.depth[c + 1], zl = a.depth[c - 1];
+      const float zd = a.depth[c + stride], zup = a.depth[c - stride];
+      a.zu[c] = slope(zr, i + 1 < a.width && zr > 0.0f, zl, i >= 1 && zl > 0.0f, true);
+      a.zv[c] = slope(zd, j + 1 < a.height && zd > 0.0f, zup, j >= 1 && zup > 0.0f, false);
+    }
+  }
+}
 
 // Bavoil, Sainz, Dimitrov 2008 (ShaderX7 "Image-Space Horizon-Based Ambient Occlusion"):
 // A = 1 - (1/2pi) Int_theta [sin h(theta) - sin t(theta)] W dtheta  (eq. 3 with the per-sample
@@ -62,24 +118,37 @@ float Falloff(const AoKernelArgs& a, float h2) {
 void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
   const std::ptrdiff_t stride = a.stride;
   const int nd = a.directions;
+  const std::ptrdiff_t rowLen = RoundUp16(a.width);
   for (int y = y0; y < y1; ++y) {
     const int patternRow = y % a.patternSize;
     const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
-    for (int x = 0; x < a.width; ++x) {
+    float* out = a.out + std::ptrdiff_t(y) * a.outStride;
+    std::int64_t rowSteps = 0;
+    for (int x = 0; x < rowLen; ++x) {
       const std::ptrdiff_t c = row + x;
-      const float step = a.stepPx[c];
-      if (!(step > 0.0f)) {
-        a.out[c] = 1.0f;
+      const float depth = a.depth[c];
+      const float radiusPx = MinF(a.perspective ? a.radiusScale / depth : a.radiusScale, a.maxRadiusPx);
+      if (!(x < a.width && depth > 0.0f && radiusPx >= 1.0f)) {
+        out[x] = 1.0f;  // sky, past the width, or a radius under one pixel: nothing to find
         continue;
       }
-      const float depth = a.depth[c];
+      // min(Ns, floor(radius)) steps of radius / n pixels.
+      const float nSteps = MinF(float(a.steps), std::floor(radiusPx));
+      const float step = radiusPx / nSteps;
+      const int n = static_cast<int>(nSteps);
+      rowSteps += n;
       const float rx = a.perspective ? a.kx * float(x) + a.cx : 0.0f;  // ray slope x/depth of P
       const float ry = a.perspective ? a.ky * float(y) + a.cy : 0.0f;
-      const float tux = a.tux[c], tuy = a.tuy[c], tuz = a.tuz[c];
-      const float tvx = a.tvx[c], tvy = a.tvy[c], tvz = a.tvz[c];
+      const float zu = a.zu[c], zv = a.zv[c];
+      // dP/du = a_u + r zu, dP/dv = a_v + r zv (TangentArgs).
+      const float tux = a.perspective ? a.kx * depth + rx * zu : a.kx;
+      const float tuy = a.perspective ? ry * zu : 0.0f;
+      const float tuz = -zu;
+      const float tvx = a.perspective ? rx * zv : 0.0f;
+      const float tvy = a.perspective ? a.ky * depth + ry * zv : a.ky;
+      const float tvz = -zv;
       const float jit = a.jitter[std::ptrdiff_t(patternRow) * a.tableRowLen + x];
-      const float sinEps =
-          std::min(std::max(depth * a.sinEpsilonPerDepth + a.sinEpsilonBase, kSinEpsilonMin), kSinEpsilonMax);
+      const float sinEps = MinF(MaxF(depth * a.sinEpsilonPerDepth + a.sinEpsilonBase, kSinEpsilonMin), kSinEpsilonMax);
       float occlusion = 0.0f;
       for (int d = 0; d < nd; ++d) {
         const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + d) * a.tableRowLen + x;
@@ -89,15 +158,15 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
         const float tx = tux * dc + tvx * ds;
         const float ty = tuy * dc + tvy * ds;
         const float tz = tuz * dc + tvz * ds;
-        const float t2 = std::max(tx * tx + ty * ty + tz * tz, kMinLength2);
+        const float t2 = MaxF(tx * tx + ty * ty + tz * tz, kMinLength2);
         const float sinT = tz / std::sqrt(t2);
-        const float cosT = std::sqrt(std::max(1.0f - sinT * sinT, 0.0f));
+        const float cosT = std::sqrt(MaxF(1.0f - sinT * sinT, 0.0f));
         // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
         float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
-        sinH = std::min(sinH + sinEps, 1.0f);
+        sinH = MinF(sinH + sinEps, 1.0f);
         float wao = 0.0f;
-        for (int k = 0; k < a.steps; ++k) {
-          const float r = (float(k) + jit) * step;  // jittered first step, then Ns equal steps
+        for (int k = 0; k < n; ++k) {
+          const float r = (float(k) + jit) * step;  // jittered first step, then n equal steps
           // Snap to the texel whose centre is nearest to the sample (texel-centre snapping).
           const int ox = static_cast<int>(std::floor(0.5f + r * dc));
           const int oy = static_cast<int>(std::floor(0.5f + r * ds));
@@ -111,14 +180,14 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
           const float hy = (a.ky * float(oy)) * sg + ry * dz;
           const float hz = -dz;
           const float h2 = hx * hx + hy * hy + hz * hz;
-          const float lenH = std::sqrt(std::max(h2, kMinLength2));
+          const float lenH = std::sqrt(MaxF(h2, kMinLength2));
           const float fox = float(ox), foy = float(oy);
-          const float kx = tux * fox + tvx * foy;
-          const float ky = tuy * fox + tvy * foy;
-          const float kz = tuz * fox + tvz * foy;
-          const float lenK = std::sqrt(std::max(kx * kx + ky * ky + kz * kz, kMinLength2));
-          // sin h_k - sin t_k = H.z/|H| - K.z/|K| over one division, then transported to theta.
-          const float elevation = (hz * lenK - kz * lenH) / (lenH * lenK) + sinT;
+          const float qx = tux * fox + tvx * foy;
+          const float qy = tuy * fox + tvy * foy;
+          const float qz = tuz * fox + tvz * foy;
+          const float lenQ = std::sqrt(MaxF(qx * qx + qy * qy + qz * qz, kMinLength2));
+          // sin h_k - sin t_k = H.z/|H| - Q.z/|Q| over one division, then transported to theta.
+          const float elevation = (hz * lenQ - qz * lenH) / (lenH * lenQ) + sinT;
           const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && elevation > sinH;
           if (valid) {
             const float w = Falloff(a, h2);
@@ -129,43 +198,100 @@ void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
         occlusion = occlusion + wao;
       }
       const float acc = 1.0f - occlusion / float(nd);
-      a.out[c] = std::min(std::max(acc, 0.0f), 1.0f);
+      out[x] = MinF(MaxF(acc, 0.0f), 1.0f);
+    }
+    if (a.rowSteps != nullptr) a.rowSteps[y] = rowSteps;
+  }
+}
+
+// Joint bilateral upsampling (Kopf, Cohen, Lischinski, Uyttendaele 2007, eq. 2), see hbao.cpp.
+void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1) {
+  const std::ptrdiff_t outLen = 2 * RoundUp16(a.lowWidth);
+  for (int y = y0; y < y1; ++y) {
+    const int j0 = y / 2;
+    const int j1 = j0 + 1 < a.lowHeight ? j0 + 1 : a.lowHeight - 1;
+    const float fy = (y & 1) ? 0.5f : 0.0f;  // low-res sample (i, j) sits at full-res (2i, 2j)
+    const float* lowA[2] = {a.lowAo + std::ptrdiff_t(j0) * a.lowStride, a.lowAo + std::ptrdiff_t(j1) * a.lowStride};
+    const float* lowL[2] = {a.lowGuide + std::ptrdiff_t(j0) * a.lowStride,
+                            a.lowGuide + std::ptrdiff_t(j1) * a.lowStride};
+    const float* guide = a.guide + std::ptrdiff_t(y) * a.stride;
+    float* out = a.out + std::ptrdiff_t(y) * a.stride;
+    for (std::ptrdiff_t x = 0; x < outLen; ++x) {
+      const float lp = guide[x];
+      if (!(x < a.width && lp < kGuideSky)) {
+        out[x] = 1.0f;  // sky (and past the width) is open
+        continue;
+      }
+      const std::ptrdiff_t i0 = x / 2;
+      const float fx = (x & 1) ? 0.5f : 0.0f;
+      const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+      float sumW = 0.0f, sumWa = 0.0f, ref = 0.0f, bestD = INFINITY, nearest = 1.0f;
+      bool haveRef = false;
+      for (int b = 0; b < 2; ++b) {
+        for (int c = 0; c < 2; ++c) {
+          const float lq = lowL[b][i0 + c], aq = lowA[b][i0 + c];
+          const float dd = lq - lp;
+          const float ad = std::fabs(dd);
+          if (ad < bestD) {  // the sample closest in log depth, for when every weight vanishes
+            bestD = ad;
+            nearest = aq;
+          }
+          const float w = (wx[c] * wy[b]) * RangeWeightScalar(dd * dd);
+          // The reference is the first sample that carries weight, so samples cut off to 0
+          // (across a depth edge) change nothing, not even the rounding of ref + sum / sumW.
+          if (!haveRef && w > 0.0f) {
+            ref = aq;
+            haveRef = true;
+          }
+          sumW = sumW + w;
+          sumWa = sumWa + w * (aq - ref);
+        }
+      }
+      float v = nearest + 0.0f;  // + 0 turns a -0 input into +0, so Max(v, 0) has no signed-zero tie
+      if (haveRef && sumW > 1e-20f) v = ref + sumWa / sumW;  // 1e-20: far above denormals
+      out[x] = MinF(MaxF(v, 0.0f), 1.0f);
     }
   }
 }
 
-// Cross-bilateral blur, one axis: out = a0 + sum_o w_o (a_o - a0) / (1 + sum_o w_o), with
-// w_o = exp(-o^2/(2 sigma^2) - (k (z_o - z0) / z0)^2) (the depth-aware Gaussian of the HBAO
-// paper's section 4; relative depth so it is scale invariant). Written as a0 + weighted
-// differences so a constant image stays exactly constant.
-void BlurRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
-  const std::ptrdiff_t stride = a.stride;
-  const std::ptrdiff_t step = a.vertical ? stride : 1;
-  for (int y = y0; y < y1; ++y) {
-    for (int x = 0; x < a.width; ++x) {
-      const std::ptrdiff_t c = std::ptrdiff_t(y) * stride + x;
-      const float a0 = a.src[c];
-      const float z0 = a.depth[c];
-      if (!(z0 > 0.0f)) {
-        a.dst[c] = 1.0f;  // sky is open (hbao.h), whatever the input held there
-        continue;
-      }
-      const float kz = a.sharpness * (1.0f / z0);
-      float sumW = 1.0f;
-      float sumWa = 0.0f;
-      for (int o = -a.radius; o <= a.radius; ++o) {
-        if (o == 0) continue;
-        const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
-        const float z = a.depth[s];
-        const float dd = (z - z0) * kz;
-        const float e = -(a.spatial[o < 0 ? -o : o] + dd * dd);
-        const float w = (z > 0.0f && e >= kWeightCutoffArg) ? ExpNegScalar(e) : 0.0f;
-        sumW = sumW + w;
-        sumWa = sumWa + w * (a.src[s] - a0);
-      }
-      a.dst[c] = a0 + sumWa / sumW;
-    }
+// Cross-bilateral blur, one axis: out = a0 + sum_o w_o (a_o - a0) / (1 + sum_o w_o), o = -r..-1,
+// 1..r in this order, with w_o = spatial(o) range(L_o, L_0) (the depth-aware Gaussian of the HBAO
+// paper's section 4, RangeWeightScalar). Written as a0 + weighted differences so a constant image
+// stays exactly constant.
+namespace {
+float BlurPixel(const BlurKernelArgs& a, std::ptrdiff_t c, std::ptrdiff_t step) {
+  const float lp = a.guide[c];
+  const float a0 = a.src[c];
+  float sumW = 1.0f;
+  float sumWa = 0.0f;
+  for (int o = -a.radius; o <= a.radius; ++o) {
+    if (o == 0) continue;
+    const std::ptrdiff_t s = c + std::ptrdiff_t(o) * step;
+    const float dd = a.guide[s] - lp;
+    const float w = a.spatial[o < 0 ? -o : o] * RangeWeightScalar(dd * dd);
+    sumW = sumW + w;
+    sumWa = sumWa + w * (a.src[s] - a0);
   }
+  return a0 + sumWa / sumW;
+}
+}  // namespace
+
+void BlurXRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
+  const std::ptrdiff_t rowLen = RoundUp16(a.width);
+  for (int y = y0; y < y1; ++y)
+    for (std::ptrdiff_t x = 0; x < rowLen; ++x) {
+      const std::ptrdiff_t c = std::ptrdiff_t(y) * a.stride + x;
+      a.dst[c] = a.guide[c] < kGuideSky ? BlurPixel(a, c, 1) : 1.0f;  // sky is open (hbao.h)
+    }
+}
+
+void BlurYRowsScalar(const BlurKernelArgs& a, int y0, int y1) {
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const std::ptrdiff_t c = std::ptrdiff_t(y) * a.stride + x;
+      const float v = a.guide[c] < kGuideSky ? BlurPixel(a, c, a.stride) : 1.0f;
+      a.out[std::ptrdiff_t(y) * a.width + x] = MinF(MaxF(v, 0.0f), 1.0f);
+    }
 }
 
 }  // namespace ao::hbao_detail

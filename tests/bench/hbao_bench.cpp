@@ -1,15 +1,20 @@
 // CPU HBAO benchmark in the seed talk's configuration (DESIGN.md §7): a 1600x1200 frame, AO at
 // 800x600 with 6 directions x 6 steps, 15x15 cross-bilateral blur at 1600x1200; also AO at full
 // resolution. SIMD on 1 and 2 threads against the scalar twin on one thread, in the same run.
+// Per stage: milliseconds, the bytes it must move (HbaoTraffic), GB/s and the ratio of its time
+// to a memcpy of as many bytes on as many threads, measured in the same run (1 = bandwidth-bound).
 // G-buffer: $AOVAL_BENCH_GBUFFER (e.g. `aoval gbuffer scenes/sponza.json --resolution 1600x1200`),
-// else a synthetic analytic scene; the output says which.
+// else a synthetic analytic scene; the output says which. R is the G-buffer's aoval:aoRadius (60
+// on Sponza, the seed configuration), else 5% of the largest depth.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,37 +63,81 @@ double ProcessCpuMs() {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
 }
-
-struct Medians {
-  double aoMs = 0, upsampleMs = 0, blurMs = 0, prepareMs = 0, totalMs = 0, nsPerSample = 0, cpuMs = 0;
-  std::string target;
-};
-std::map<std::string, Medians> gResults;
+double WallMs() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-// args: 0 = threads, 1 = SIMD (1) or scalar twin (0), 2 = half (1) or full (0) resolution.
+// memcpy of `bytes` / 2 bytes (so `bytes` are read and written), split like the stages (fixed
+// 256 KiB chunks over the current thread count); median of 9, buffers touched beforehand.
+double MemcpyMs(double bytes) {
+  static std::unique_ptr<char[]> src, dst;
+  static std::size_t capacity = 0;
+  const std::size_t n = std::size_t(bytes / 2);
+  if (n == 0) return 0.0;
+  if (n > capacity) {
+    src.reset(new char[n]);
+    dst.reset(new char[n]);
+    std::memset(src.get(), 1, n);
+    std::memset(dst.get(), 2, n);
+    capacity = n;
+  }
+  constexpr std::int64_t kChunk = 256 << 10;
+  std::vector<double> t;
+  for (int rep = 0; rep < 9; ++rep) {
+    const double t0 = WallMs();
+    ao::ParallelFor(0, std::int64_t(n), kChunk, [&](std::int64_t a, std::int64_t b) {
+      std::memcpy(dst.get() + a, src.get() + a, std::size_t(b - a));
+    });
+    t.push_back(WallMs() - t0);
+  }
+  return Median(t);
+}
+
+struct Stage {
+  double ms = 0, bytes = 0, memcpyMs = 0;
+  double GBps() const { return ms > 0 ? bytes / (ms * 1e6) : 0.0; }
+  double Ratio() const { return memcpyMs > 0 ? ms / memcpyMs : 0.0; }
+};
+struct Medians {
+  Stage prepare, ao, upsample, blur;
+  double totalMs = 0, nsPerSample = 0, cpuMs = 0;
+  std::string target;
+};
+std::map<std::string, Medians> gResults;
+
+// args: 0 = threads, 1 = SIMD (1) or scalar twin (0), 2 = half (1) or full (0) resolution,
+// 3 = a workspace kept across runs (1, a renderer's frame loop) or fresh buffers every run (0).
 void BM_Hbao(benchmark::State& state) {
   const ao::GBuffer& g = BenchGBuffer();
   const int threads = int(state.range(0));
+  const bool keepWorkspace = state.range(3) != 0;
   ao::HbaoSettings s;  // defaults are the seed configuration: 6 x 6, half resolution, radius 7 blur
   s.implementation = state.range(1) ? ao::HbaoImplementation::kSimd : ao::HbaoImplementation::kScalarTwin;
   s.resolution = state.range(2) ? ao::HbaoResolution::kHalf : ao::HbaoResolution::kFull;
-  // Radius: 5% of the scene depth range so the projected radius is tens of pixels, clamped at 64.
   double maxDepth = 0.0;
   for (float z : g.depth.data) maxDepth = std::max(maxDepth, double(z));
-  s.radiusWorld = 0.05 * maxDepth;
+  s.radiusWorld = g.aoRadiusWorld ? *g.aoRadiusWorld : 0.05 * maxDepth;
   s.angleBiasRad = 30.0 * 3.14159265358979323846 / 180.0;
   std::vector<double> ao, up, blur, prep, total, cpu;
   ao::HbaoResult r;
+  Medians m;
   ao::RunWithThreads(threads, [&] {
-    r = ao::RunHbao(g, s);  // warm-up, excluded
+    auto workspace = std::make_unique<ao::HbaoWorkspace>();
+    ao::RunHbao(g, s, *workspace, r);  // warm-up, excluded
     for (auto _ : state) {
+      if (!keepWorkspace) {
+        workspace = std::make_unique<ao::HbaoWorkspace>();
+        r = ao::HbaoResult{};
+      }
       const double c0 = ProcessCpuMs();
-      r = ao::RunHbao(g, s);
+      ao::RunHbao(g, s, *workspace, r);
       cpu.push_back(ProcessCpuMs() - c0);
       state.SetIterationTime(r.timings.totalMs * 1e-3);
       ao.push_back(r.timings.aoMs);
@@ -97,29 +146,41 @@ void BM_Hbao(benchmark::State& state) {
       prep.push_back(r.timings.prepareMs);
       total.push_back(r.timings.totalMs);
     }
+    m.prepare = {Median(prep), r.traffic.prepareBytes, MemcpyMs(r.traffic.prepareBytes)};
+    m.ao = {Median(ao), r.traffic.aoBytes, MemcpyMs(r.traffic.aoBytes)};
+    m.upsample = {Median(up), r.traffic.upsampleBytes, MemcpyMs(r.traffic.upsampleBytes)};
+    m.blur = {Median(blur), r.traffic.blurBytes, MemcpyMs(r.traffic.blurBytes)};
   });
-  Medians m{Median(ao), Median(up), Median(blur), Median(prep), Median(total), 0.0, Median(cpu), r.target};
-  m.nsPerSample = r.samples > 0 ? m.aoMs * 1e6 / double(r.samples) : 0.0;
-  state.counters["ao_ms"] = m.aoMs;
-  state.counters["upsample_ms"] = m.upsampleMs;
-  state.counters["blur_ms"] = m.blurMs;
-  state.counters["prepare_ms"] = m.prepareMs;
+  m.totalMs = Median(total);
+  m.cpuMs = Median(cpu);
+  m.target = r.target;
+  m.nsPerSample = r.samples > 0 ? m.ao.ms * 1e6 / double(r.samples) : 0.0;
+  for (auto [name, st] : {std::pair{"prepare", &m.prepare}, std::pair{"ao", &m.ao}, std::pair{"upsample", &m.upsample},
+                          std::pair{"blur", &m.blur}}) {
+    state.counters[std::string(name) + "_ms"] = st->ms;
+    if (st->bytes <= 0) continue;
+    state.counters[std::string(name) + "_MB"] = st->bytes * 1e-6;
+    state.counters[std::string(name) + "_GBps"] = st->GBps();
+    state.counters[std::string(name) + "_x_memcpy"] = st->Ratio();
+  }
   state.counters["total_ms"] = m.totalMs;
   state.counters["ns_per_sample"] = m.nsPerSample;
+  state.counters["samples"] = double(r.samples);
   state.counters["process_cpu_ms"] = m.cpuMs;
   state.SetLabel(r.target);
-  gResults["threads:" + std::to_string(threads) + "/simd:" + std::to_string(state.range(1)) + "/half:" +
-           std::to_string(state.range(2))] = m;
+  gResults["threads:" + std::to_string(threads) + "/simd:" + std::to_string(state.range(1)) +
+           "/half:" + std::to_string(state.range(2)) + "/workspace:" + std::to_string(state.range(3))] = m;
 }
 
 BENCHMARK(BM_Hbao)
-    ->ArgNames({"threads", "simd", "half"})
-    ->Args({1, 0, 1})
-    ->Args({1, 1, 1})
-    ->Args({2, 1, 1})
-    ->Args({1, 0, 0})
-    ->Args({1, 1, 0})
-    ->Args({2, 1, 0})
+    ->ArgNames({"threads", "simd", "half", "workspace"})
+    ->Args({1, 0, 1, 1})
+    ->Args({1, 1, 1, 1})
+    ->Args({2, 1, 1, 1})
+    ->Args({2, 1, 1, 0})
+    ->Args({1, 0, 0, 1})
+    ->Args({1, 1, 0, 1})
+    ->Args({2, 1, 0, 1})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
@@ -135,27 +196,39 @@ int main(int argc, char** argv) {
               ao::AvailableSimdTargets().size());
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  auto find = [](const char* key) -> const Medians* {
-    for (const auto& [name, m] : gResults)
-      if (name.find(key) != std::string::npos) return &m;
-    return nullptr;
+  auto find = [](const std::string& key) -> const Medians* {
+    const auto it = gResults.find(key);
+    return it == gResults.end() ? nullptr : &it->second;
   };
-  std::printf("\nSummary (medians, ms; warm-up excluded)\n");
+  std::printf("\nSummary (medians, ms; warm-up excluded; workspace kept unless noted)\n");
   for (const char* res : {"half:1", "half:0"}) {
     const std::string k = res;
-    const Medians* twin = find(("threads:1/simd:0/" + k).c_str());
-    const Medians* s1 = find(("threads:1/simd:1/" + k).c_str());
-    const Medians* s2 = find(("threads:2/simd:1/" + k).c_str());
-    if (!twin || !s1 || !s2) continue;
+    const Medians* twin = find("threads:1/simd:0/" + k + "/workspace:1");
+    const Medians* s1 = find("threads:1/simd:1/" + k + "/workspace:1");
+    const Medians* s2 = find("threads:2/simd:1/" + k + "/workspace:1");
+    const Medians* cold = find("threads:2/simd:1/" + k + "/workspace:0");
     std::printf("%s-resolution AO:\n", k == "half:1" ? "half" : "full");
     for (auto [label, m] : {std::pair{"scalar twin, 1 thread", twin}, std::pair{"SIMD, 1 thread", s1},
-                            std::pair{"SIMD, 2 threads", s2}})
-      std::printf("  %-22s %-11s AO %8.2f  upsample %6.2f  blur %7.2f  prepare %6.2f  total %8.2f  %.3f ns/sample"
-                  "  (process CPU %.1f ms)\n",
-                  label, m->target.c_str(), m->aoMs, m->upsampleMs, m->blurMs, m->prepareMs, m->totalMs,
-                  m->nsPerSample, m->cpuMs);
-    std::printf("  speed-up over the scalar twin on 1 thread: AO x%.1f (1 thread x%.1f), blur x%.1f, total x%.1f\n",
-                twin->aoMs / s2->aoMs, twin->aoMs / s1->aoMs, twin->blurMs / s2->blurMs, twin->totalMs / s2->totalMs);
+                            std::pair{"SIMD, 2 threads", s2}, std::pair{"SIMD, 2 thr, fresh bufs", cold}}) {
+      if (m == nullptr) continue;
+      std::printf(
+          "  %-24s %-11s prepare %6.2f  AO %8.2f  upsample %6.2f  blur %7.2f  total %8.2f  %.3f ns/sample"
+          "  (process CPU %.1f ms)\n",
+          label, m->target.c_str(), m->prepare.ms, m->ao.ms, m->upsample.ms, m->blur.ms, m->totalMs, m->nsPerSample,
+          m->cpuMs);
+    }
+    if (s2 != nullptr) {
+      std::printf("  bandwidth, SIMD 2 threads (stage time / memcpy of the same bytes, same threads):\n");
+      for (auto [label, st] : {std::pair{"prepare", &s2->prepare}, std::pair{"AO", &s2->ao},
+                               std::pair{"upsample", &s2->upsample}, std::pair{"blur", &s2->blur}})
+        if (st->bytes > 0)
+          std::printf("    %-9s %7.1f MB  %6.1f GB/s  memcpy %6.3f ms  x%.1f\n", label, st->bytes * 1e-6, st->GBps(),
+                      st->memcpyMs, st->Ratio());
+    }
+    if (twin != nullptr && s1 != nullptr && s2 != nullptr)
+      std::printf("  speed-up over the scalar twin on 1 thread: AO x%.1f (1 thread x%.1f), blur x%.1f, total x%.1f\n",
+                  twin->ao.ms / s2->ao.ms, twin->ao.ms / s1->ao.ms, twin->blur.ms / s2->blur.ms,
+                  twin->totalMs / s2->totalMs);
   }
   return 0;
 }

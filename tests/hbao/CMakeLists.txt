@@ -1,5 +1,7 @@
 set_property(DIRECTORY PROPERTY LABELS hbao)
 ao_add_gtest(hbao_test KIND unit SOURCES hbao_test.cpp LIBS ao_hbao)
+# The filters' weight and log helpers are tested against closed forms from the kernels' header.
+target_include_directories(hbao_test PRIVATE ${PROJECT_SOURCE_DIR}/hbao_cpu)
 ao_add_gtest(hbao_simd_test KIND simd SOURCES hbao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
 ao_add_gtest(hbao_determinism_test KIND determinism SOURCES hbao_determinism_test.cpp LIBS ao_hbao)
 ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp LIBS ao_hbao)

@@ -46,5 +46,52 @@ TEST(HbaoDeterminism, SameResultForAnyThreadCount) {
   }
 }
 
+// hbao.h: a workspace reused across runs of other sizes and settings (stale planes, other strides
+// and aprons) gives the same bits as fresh buffers, and so does a result whose planes are reused.
+TEST(HbaoDeterminism, WorkspaceReuseChangesNothing) {
+  const std::vector<test::Bump> bumps = test::HeightfieldBumps();
+  Camera big = Camera::LookAt({0.0, 0.0, 10.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
+  big.projection = Projection::kOrthographic;
+  big.orthoHeight = 3.1;
+  big.width = 97;
+  big.height = 61;
+  Camera small = big;
+  small.width = 33;
+  small.height = 20;
+  const GBuffer gBig = test::HeightfieldGBuffer(big, bumps), gSmall = test::HeightfieldGBuffer(small, bumps);
+  HbaoWorkspace workspace;
+  HbaoResult reused;
+  int run = 0;
+  for (int round = 0; round < 2; ++round) {
+    for (const GBuffer* g : {&gBig, &gSmall}) {
+      for (HbaoResolution res : {HbaoResolution::kHalf, HbaoResolution::kFull}) {
+        for (int blur : {7, 0, 3}) {
+          HbaoSettings s;
+          s.resolution = res;
+          s.blurRadius = blur;
+          s.radiusWorld = 0.9;
+          s.maxRadiusPx = 9.0 + 13.0 * (run % 3);  // other AO aprons
+          s.offscreen = run % 2 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
+          s.implementation = run % 4 == 3 ? HbaoImplementation::kScalarTwin : HbaoImplementation::kSimd;
+          RunHbao(*g, s, workspace, reused);
+          const HbaoResult fresh = RunHbao(*g, s);
+          ASSERT_TRUE(reused.accessibility.SameSize(fresh.accessibility));
+          ASSERT_TRUE(reused.rawAccessibility.SameSize(fresh.rawAccessibility));
+          EXPECT_EQ(std::memcmp(reused.accessibility.data.data(), fresh.accessibility.data.data(),
+                                sizeof(float) * fresh.accessibility.data.size()),
+                    0)
+              << "run " << run;
+          EXPECT_EQ(std::memcmp(reused.rawAccessibility.data.data(), fresh.rawAccessibility.data.data(),
+                                sizeof(float) * fresh.rawAccessibility.data.size()),
+                    0)
+              << "run " << run;
+          EXPECT_EQ(reused.samples, fresh.samples);
+          ++run;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ao

@@ -42,8 +42,9 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
   rs.seed = 1;
   const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
 
+  // R = 1 is 12 pixels here, and HBAO takes at most floor(12) steps (hbao.h): 12 is the finest.
   double previous = 1e9;
-  for (auto [nd, ns] : {std::pair{8, 16}, std::pair{32, 64}}) {
+  for (auto [nd, ns] : {std::pair{8, 4}, std::pair{32, 12}}) {
     HbaoSettings s;
     s.directions = nd;
     s.steps = ns;
@@ -74,7 +75,7 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
     EXPECT_LT(meanAbs, previous);
     previous = meanAbs;
     if (nd == 32) {
-      EXPECT_LE(meanAbs, 0.01) << "32 directions x 64 steps must converge to the uniform reference";
+      EXPECT_LE(meanAbs, 0.01) << "32 directions x 12 steps must converge to the uniform reference";
     }
   }
 }

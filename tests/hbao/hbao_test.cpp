@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "ao/core/error.h"
+#include "hbao_kernels.h"
 #include "hbao_scenes.h"
 
 namespace ao {
@@ -486,6 +487,86 @@ TEST(HbaoFilters, DepthEdgeIsNotBlurredAcross) {
     for (int y = 1; y < h; ++y)
       for (int x = 0; x < w + 1; ++x) EXPECT_NEAR(up(x, y), x < (w + 1) / 2 ? 0.2f : 0.9f, 1e-6f) << x << "," << y;
   }
+}
+
+// hbao.h: a pixel whose projected radius is r < Ns pixels takes floor(r) steps, none below one
+// pixel, and `samples` counts exactly the steps taken. An orthographic camera gives every pixel
+// the same r = R * H / orthoHeight / scale, so the count has a closed form.
+TEST(HbaoSteps, CappedByTheRadiusInPixels) {
+  Camera cam = Camera::LookAt({0.1, 10.0, 0.2}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+  cam.projection = Projection::kOrthographic;
+  cam.width = 45;
+  cam.height = 37;
+  cam.orthoHeight = 3.7;  // 10 pixels per world unit
+  const GBuffer g = test::MakeGBuffer(cam, TiltedPlane());
+  for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {
+    for (HbaoResolution res : {HbaoResolution::kFull, HbaoResolution::kHalf}) {
+      const int scale = res == HbaoResolution::kHalf ? 2 : 1;
+      const int w = (45 + scale - 1) / scale, h = (37 + scale - 1) / scale;
+      // radius in AO pixels: 0.7 (no work), 3.7 (3 steps), 5.99 (5 steps), 23 (all 6 steps)
+      for (auto [radiusPx, stepsTaken] : {std::pair{0.7, 0}, std::pair{3.7, 3}, std::pair{5.99, 5}, std::pair{23.0, 6}}) {
+        HbaoSettings s;
+        s.implementation = impl;
+        s.resolution = res;
+        s.directions = 5;
+        s.steps = 6;
+        s.radiusWorld = radiusPx * scale / 10.0;
+        const HbaoResult r = RunHbao(g, s);
+        EXPECT_EQ(r.samples, std::int64_t(w) * h * 5 * stepsTaken)
+            << Name(res) << " radius " << radiusPx << " px " << (impl == HbaoImplementation::kSimd ? "SIMD" : "twin");
+        if (stepsTaken == 0) {
+          EXPECT_EQ(MinValue(r.rawAccessibility), 1.0f) << "under one pixel of radius a pixel finds nothing";
+          EXPECT_EQ(MinValue(r.accessibility), 1.0f);
+        }
+      }
+    }
+  }
+}
+
+// The filters' range weight (hbao_kernels.h): Schraudolph's 2^(-t / 2^23) is within [1, 1.0615]
+// of the exact value (its maximum relative error is 2 / (e ln 2) - 1 = 6.15%, at a fraction
+// 1/ln2 - 1 = 0.443 between powers of two), exact at integer exponents, 1 at t = 0, monotone,
+// and exactly 0 from the cutoff exp(-40) on: never a denormal.
+TEST(HbaoFilters, RangeWeightIsSchraudolphsExp) {
+  using namespace hbao_detail;
+  EXPECT_EQ(RangeWeightScalar(0.0f), 1.0f);
+  EXPECT_EQ(RangeWeightScalar(float(3 << 23)), 0.125f);
+  float previous = 2.0f;
+  for (int i = 0; i <= 200000; ++i) {
+    const float t = kRangeCutoff * float(i) / 200000.0f;
+    const float w = RangeWeightScalar(t);
+    const double exact = std::exp2(-double(t) / double(1 << 23));
+    ASSERT_GE(w / exact, 1.0 - 1e-5) << t;  // 1e-5: the float rounding of 127 * 2^23 - t (ulp 64)
+    ASSERT_LE(w / exact, 1.0615) << t;
+    ASSERT_LE(w, previous) << t;
+    ASSERT_TRUE(std::isnormal(w)) << t;
+    previous = w;
+  }
+  EXPECT_EQ(RangeWeightScalar(std::nextafter(kRangeCutoff, INFINITY)), 0.0f);
+  EXPECT_EQ(RangeWeightScalar(INFINITY), 0.0f);
+  EXPECT_EQ(RangeWeightScalar(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+  // In the units the guide gives (s = k sqrt(log2 e 2^23)): weight(k ln ratio) ~ exp(-(k ln ratio)^2).
+  const float s = kGuideScalePerSharpness;
+  for (double x : {0.1, 0.37, 1.0, 2.3, 6.1}) {
+    const float dd = float(x) * s;
+    const double exact = std::exp(-x * x);
+    EXPECT_NEAR(RangeWeightScalar(dd * dd) / exact, 1.03, 0.0315) << x;
+  }
+}
+
+// The guide's ln (hbao_kernels.h): within 2e-7 relative (a few float ulps) of std::log over the
+// depths a scene can have, continuous across powers of two and the sqrt(2) split.
+TEST(HbaoFilters, GuideLogMatchesLog) {
+  using namespace hbao_detail;
+  for (double z = 1e-30; z < 1e30; z *= 1.0137) {
+    const float zf = float(z);
+    const double exact = std::log(double(zf));
+    ASSERT_NEAR(LnScalar(zf), exact, 2e-7 * std::max(1.0, std::abs(exact)) + 1e-7) << zf;
+  }
+  for (float z : {1.0f, 2.0f, 0.5f, kSqrt2, 1024.0f}) {
+    EXPECT_NEAR(LnScalar(std::nextafter(z, 0.0f)), LnScalar(z), 1e-6f) << z;
+  }
+  EXPECT_EQ(LnScalar(1.0f), 0.0f);
 }
 
 TEST(HbaoSettings, ValidateNamesTheField) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,9 @@ enum class HbaoImplementation { kSimd, kScalarTwin };
 // Every HBAO parameter (DESIGN.md §1). Angles in radians, lengths in world units unless named Px.
 struct HbaoSettings {
   int directions = 6;      // Nd, [1, 256]; the seed talk's 6; directions are 2*pi/Nd apart
-  int steps = 6;           // Ns per direction, [1, 1024]; the seed talk's 6
+  int steps = 6;           // Ns per direction, [1, 1024]; the seed talk's 6; a pixel whose projected
+                           // radius is r < Ns pixels takes floor(r) steps of r / floor(r) pixels
+                           // (more would sample texels twice), and none when r < 1 (A = 1)
   double radiusWorld = 1.0;  // R, (0, inf], world units; samples with |S-P| > R are ignored
   double maxRadiusPx = 64.0;  // [1, 4096], AO-resolution pixels; caps the projected R (cache
                               // footprint, apron size); also capped at the AO image's diagonal
@@ -33,7 +36,8 @@ struct HbaoSettings {
   HbaoResolution resolution = HbaoResolution::kHalf;  // kHalf: AO on ceil(W/2) x ceil(H/2), the
                                                       // top-left depth sample of each 2x2 block
   int blurRadius = 7;          // [0, 64] pixels at full resolution; 7 gives the seed's 15x15; 0 = off
-  double blurSharpness = 16.0;  // [0, 1e4], dimensionless; depth weight exp(-(k*dz/z)^2), k = this
+  double blurSharpness = 16.0;  // [0, 1e4], dimensionless; k of both filters' depth weight
+                                // exp(-(k ln(z_q/z_p))^2) ~ exp(-(k dz/z)^2) (RunHbao)
   HbaoNormals normals = HbaoNormals::kGBuffer;  // normals for kNormal tangents: G-buffer N, or face
                                                 // normals from the depth (cross of dP/du, dP/dv)
   HbaoTangent tangent = HbaoTangent::kGradient;  // T from the depth gradient (the original) or from n
@@ -48,11 +52,18 @@ struct HbaoSettings {
 };
 
 struct HbaoTimings {
-  double prepareMs = 0;   // depth downsampling, positions, tangent frames, pattern tables
+  double prepareMs = 0;   // the filters' log-depth guide, AO-res depth, tangent frames, pattern tables
   double aoMs = 0;        // the horizon search at AO resolution
   double upsampleMs = 0;  // joint bilateral upsampling (half resolution only)
   double blurMs = 0;      // cross-bilateral blur, X then Y
   double totalMs = 0;
+};
+
+// Bytes each stage must move at least: every plane it reads and writes, once (G-buffer depth and
+// id, the guide, AO-resolution depth and tangent slopes, the AO, the blur's intermediate), not the
+// horizon samples' re-reads or the filters' taps (caches serve those). For bandwidth ratios.
+struct HbaoTraffic {
+  double prepareBytes = 0, aoBytes = 0, upsampleBytes = 0, blurBytes = 0;
 };
 
 struct HbaoResult {
@@ -60,17 +71,49 @@ struct HbaoResult {
   Plane rawAccessibility;  // at AO resolution, before upsampling and blur
   HbaoTimings timings;
   std::string target;   // Highway target that ran ("AVX3", "AVX2", "SSE4", "SCALAR"), or "scalar-twin"
-  std::int64_t samples = 0;  // horizon samples taken = AO pixels (non-sky) x directions x steps
+  // Horizon samples taken: directions x the steps of every AO pixel that works (geometry with a
+  // projected radius of at least one pixel; see HbaoSettings::steps). Pixels under one pixel of
+  // radius and sky cost nothing and count nothing.
+  std::int64_t samples = 0;
+  HbaoTraffic traffic;
 };
 
 // Runs the whole pipeline on `gbuffer` (depth and camera required; N used when settings ask for
 // G-buffer normals). A pixel is geometry when its depth is finite and > 0 and its id (when the id
 // plane is present) is >= 0; anything else (sky, NaN, Inf) is treated as sky and gets A = 1.
-// Positions are reconstructed from the depth and the camera (the P planes are not read). Deterministic: the result is a pure function of the inputs and settings, for
-// any thread count (ao::ParallelFor with a fixed grain) and, for the AO and blur kernels, bit-
-// identical on every SIMD target and to the scalar twin. Throws ao::Error on invalid settings.
+// Positions are reconstructed from the depth and the camera (the P planes are not read).
+// Both filters weigh two pixels p, q by exp(-(k ln(z_q / z_p))^2) (k = blurSharpness; to first
+// order the relative-depth Gaussian exp(-(k (z_q - z_p) / z_p)^2), but symmetric in p and q),
+// evaluated by Schraudolph's bit construction (within +6.1% of exp, exact at powers of two) and
+// set to 0 below exp(-40); the blur's spatial weights exp(-o^2 / (2 sigma^2)) are exact.
+// Deterministic: the result is a pure function of the inputs and settings, for any thread count
+// (ao::ParallelFor with a fixed grain) and, for every stage (prepare, AO, upsampling, blur),
+// bit-identical on every SIMD target and to the scalar twin. Throws ao::Error on invalid settings.
 // Thread-safe (no shared mutable state besides Highway's dispatch choice).
 HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings);
+
+// The buffers of a run (padded planes of both resolutions, about 30 floats per full-resolution
+// pixel at half resolution), kept for the next run: a renderer's frame loop, a benchmark or
+// `--repeat` then allocates nothing once the sizes settle. Fresh memory costs page faults (in
+// this project's VM ~6 us per 4 KiB page, 11 ms for one 1600x1200 plane; planes of megabytes are
+// asked for in 2 MiB pages, which cuts that to well under a millisecond where the kernel grants
+// them). Results never depend on the workspace. Not thread-safe: one per concurrent caller.
+class HbaoWorkspace {
+ public:
+  HbaoWorkspace();
+  ~HbaoWorkspace();
+  HbaoWorkspace(const HbaoWorkspace&) = delete;
+  HbaoWorkspace& operator=(const HbaoWorkspace&) = delete;
+  struct Buffers;  // defined in hbao.cpp
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
+// RunHbao with `workspace`'s buffers, into `result`, whose planes are reused when their size
+// already matches (every field is overwritten). Bit-identical to RunHbao(gbuffer, settings).
+void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace& workspace, HbaoResult& result);
 
 // The pipeline's two filters, exposed for tests and tools. Both use settings.blurSharpness and
 // settings.implementation; sky pixels (by RunHbao's rule above) come out as exactly 1 whatever
@@ -80,7 +123,8 @@ HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings);
 // A constant image stays exactly constant. `ao` must match the G-buffer's size.
 Plane CrossBilateralBlur(const Plane& ao, const GBuffer& gbuffer, const HbaoSettings& settings);
 // Joint bilateral upsampling of a half-resolution AO image (ceil(W/2) x ceil(H/2), sample (i, j)
-// at full-resolution pixel (2i, 2j)) guided by the full-resolution depth. Constant stays constant.
+// at full-resolution pixel (2i, 2j)) guided by the full-resolution depth; where every weight
+// vanishes, the sample nearest in log depth. Constant stays constant.
 Plane JointBilateralUpsample(const Plane& lowAo, const GBuffer& gbuffer, const HbaoSettings& settings);
 
 // --- SIMD target selection (process-wide) ---------------------------------------------------
