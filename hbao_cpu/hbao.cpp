@@ -333,22 +333,31 @@ void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& 
     p.sinEpsilonPerDepth = float(ulps * footprintsPerDepth);
   }
 
-  // Pattern tables: entry (x % N, y % N) has rotation in [0, 2 pi / Nd) and jitter in (0, 1].
+  // Pattern tables: entry (x % N, y % N) has a rotation and a jitter in (0, 1]. HBAO: Nd
+  // directions 2 pi / Nd apart, rotation in [0, 2 pi / Nd); GTAO: Nd slices pi / Nd apart,
+  // rotation in [0, pi / Nd); SAO: N spiral angles 2 pi tau (i + 0.5) / N, rotation in [0, 2 pi).
   const int n = s.patternSize > 0 ? s.patternSize : 1;
   p.patternSize = n;
   p.tableRowLen = RoundUp(w, 16);
-  const int nd = s.directions;
+  const bool gtao = s.method == SsaoMethod::kGtao || s.method == SsaoMethod::kGtaoBitmask;
+  const bool sao = s.method == SsaoMethod::kSao;
+  const int nd = sao ? s.sao.samples : s.directions;
+  const double span = gtao ? kPi / nd : sao ? 2.0 * kPi : 2.0 * kPi / nd;  // the rotation's range
+  auto angle = [&](int dir) {
+    if (sao) return 2.0 * kPi * s.sao.spiralTurns * (dir + 0.5) / nd;
+    return (gtao ? kPi : 2.0 * kPi) * dir / nd;
+  };
   p.dirCos.assign(std::size_t(n) * nd * p.tableRowLen, 0.0f);
   p.dirSin.assign(p.dirCos.size(), 0.0f);
   p.jitter.assign(std::size_t(n) * p.tableRowLen, 1.0f);
   for (int pj = 0; pj < n; ++pj) {
     for (int e = 0; e < n; ++e) {
       const int entry = pj * n + e;
-      const double rot = s.patternSize > 0 ? PatternUniform(s.patternSeed, entry, 0) * 2.0 * kPi / nd : 0.0;
+      const double rot = s.patternSize > 0 ? PatternUniform(s.patternSeed, entry, 0) * span : 0.0;
       const float jit = float(s.patternSize > 0 ? 1.0 - PatternUniform(s.patternSeed, entry, 1) : 1.0);
       for (std::ptrdiff_t x = e; x < p.tableRowLen; x += n) p.jitter[std::size_t(pj) * p.tableRowLen + x] = jit;
       for (int dir = 0; dir < nd; ++dir) {
-        const double theta = 2.0 * kPi * dir / nd + rot;
+        const double theta = angle(dir) + rot;
         const float c = float(std::cos(theta)), sn = float(std::sin(theta));
         const std::size_t t0 = (std::size_t(pj) * nd + dir) * p.tableRowLen;
         for (std::ptrdiff_t x = e; x < p.tableRowLen; x += n) {
@@ -417,13 +426,41 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
   rowSteps.assign(std::size_t(p.height), 0);
   a.rowSteps = rowSteps.data();
   const bool twin = Twin(s);
-  RunRows(p.height, [&](int y0, int y1) {
-    if (twin) AoRowsScalar(a, y0, y1);
-    else AoRowsSimd(a, y0, y1);
-  });
   std::int64_t steps = 0;
-  for (std::int64_t v : rowSteps) steps += v;  // integers: any order gives the same sum
-  return steps * s.directions;
+  switch (s.method) {
+    case SsaoMethod::kHbao:
+      RunRows(p.height, [&](int y0, int y1) {
+        if (twin) AoRowsScalar(a, y0, y1);
+        else AoRowsSimd(a, y0, y1);
+      });
+      for (std::int64_t v : rowSteps) steps += v;  // integers: any order gives the same sum
+      return steps * s.directions;
+    case SsaoMethod::kGtao:
+    case SsaoMethod::kGtaoBitmask: {
+      GtaoParams g;
+      g.bitmask = s.method == SsaoMethod::kGtaoBitmask;
+      g.thickness = float(s.gtao.thicknessWorld);
+      g.sectors = s.gtao.sectors;
+      RunRows(p.height, [&](int y0, int y1) {
+        if (twin) GtaoRowsScalar(a, g, y0, y1);
+        else GtaoRowsSimd(a, g, y0, y1);
+      });
+      break;
+    }
+    case SsaoMethod::kSao: {
+      a.directions = s.sao.samples;
+      SaoParams sp;
+      sp.bias = float(s.sao.bias);
+      sp.intensityOverN = float(s.sao.intensity / s.sao.samples);
+      RunRows(p.height, [&](int y0, int y1) {
+        if (twin) SaoRowsScalar(a, sp, y0, y1);
+        else SaoRowsSimd(a, sp, y0, y1);
+      });
+      break;
+    }
+  }
+  for (std::int64_t v : rowSteps) steps += v;  // the kernels count samples themselves
+  return steps;
 }
 
 // Gives `p` the size w x h, keeping its storage (and contents) when the size is already right.
@@ -593,6 +630,26 @@ void HbaoSettings::Validate() const {
   if (!(blurSharpness >= 0.0 && blurSharpness <= 1e4))
     bad("blur-sharpness", fmt::format("{} is outside [0, 1e4]", blurSharpness));
   if (patternSize < 0 || patternSize > 64) bad("pattern", fmt::format("{} is outside [0, 64]", patternSize));
+  if (method != SsaoMethod::kHbao) {
+    auto badMethod = [&](const char* field, const std::string& why) {
+      throw Error(fmt::format("{} setting '{}': {}", Name(method), field, why));
+    };
+    if (angleBiasRad != 0.0) badMethod("angle-bias-deg", "only HBAO takes an angle bias (use 0)");
+    if (falloff.kind != Falloff::Kind::kNone) badMethod("falloff", "only HBAO takes a falloff (use none)");
+    if (method == SsaoMethod::kGtaoBitmask) {
+      if (!(gtao.thicknessWorld > 0.0)) badMethod("thickness", fmt::format("{} must be positive (or inf)", gtao.thicknessWorld));
+      if (gtao.sectors < 1 || gtao.sectors > 32) badMethod("sectors", fmt::format("{} is outside [1, 32]", gtao.sectors));
+    }
+    if (method == SsaoMethod::kSao) {
+      if (!std::isfinite(radiusWorld)) badMethod("radius", "the estimator's falloff 1 - |v|^2/R^2 needs a finite R");
+      if (sao.samples < 1 || sao.samples > 1024) badMethod("samples", fmt::format("{} is outside [1, 1024]", sao.samples));
+      if (!(sao.spiralTurns > 0.0 && sao.spiralTurns <= 1024.0))
+        badMethod("spiral-turns", fmt::format("{} is outside (0, 1024]", sao.spiralTurns));
+      if (!(sao.bias >= 0.0 && sao.bias < 1.0)) badMethod("bias", fmt::format("{} is outside [0, 1)", sao.bias));
+      if (!(sao.intensity >= 0.0 && sao.intensity <= 100.0))
+        badMethod("intensity", fmt::format("{} is outside [0, 100]", sao.intensity));
+    }
+  }
 }
 
 
@@ -747,5 +804,19 @@ const char* Name(HbaoResolution v) { return v == HbaoResolution::kFull ? "full" 
 const char* Name(HbaoNormals v) { return v == HbaoNormals::kGBuffer ? "gbuffer" : "reconstruct"; }
 const char* Name(HbaoTangent v) { return v == HbaoTangent::kGradient ? "gradient" : "normal"; }
 const char* Name(HbaoOffscreen v) { return v == HbaoOffscreen::kClamp ? "clamp" : "unoccluded"; }
+const char* Name(SsaoMethod v) {
+  switch (v) {
+    case SsaoMethod::kHbao: return "hbao";
+    case SsaoMethod::kGtao: return "gtao";
+    case SsaoMethod::kGtaoBitmask: return "gtao-bitmask";
+    case SsaoMethod::kSao: return "sao";
+  }
+  return "?";
+}
+SsaoMethod ParseSsaoMethod(const std::string& t) {
+  for (SsaoMethod m : {SsaoMethod::kHbao, SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask, SsaoMethod::kSao})
+    if (t == Name(m)) return m;
+  throw Error(fmt::format("unknown screen-space method '{}' (hbao, gtao, gtao-bitmask, sao)", t));
+}
 
 }  // namespace ao

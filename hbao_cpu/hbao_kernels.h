@@ -203,6 +203,28 @@ struct BlurKernelArgs {
   const float* spatial = nullptr;  // [o] = exp(-o^2 / (2 sigma^2)), o in [0, radius]
 };
 
+// GTAO (hbao.h, SsaoMethod::kGtao / kGtaoBitmask) reads the same AoKernelArgs: `directions`
+// slices whose screen directions (dirCos, dirSin) span [0, pi) (hbao.cpp rotates them by the
+// pattern's angle in [0, pi / slices)), `steps` steps per side with the same step rule and jitter
+// as HBAO; the normal is the tangent frame's cross(dP/du, dP/dv) turned towards the eye; radius2
+// bounds the samples (|S - P|^2 <= R^2); cosBias, sinBias and falloff are unused (Validate).
+// rowSteps[y] receives the samples taken on the row (2 x slices x steps of each working pixel).
+struct GtaoParams {
+  bool bitmask = false;      // kGtaoBitmask
+  float thickness = 0;       // world units, > 0 (inf allowed): bitmask only
+  int sectors = 32;          // [1, 32]: bitmask only
+};
+// The SAO-family estimator (SsaoMethod::kSao) reads AoKernelArgs with `directions` = N samples:
+// dirCos/dirSin hold the spiral angle of sample i, 2 pi tau (i + 0.5) / N + rotation (rotation in
+// [0, 2 pi) per pattern entry), and jitter the radial offset u in (0, 1]: sample i lies at
+// (i + u) / N of the projected radius radiusPx (capped at maxRadiusPx) from the pixel, snapped to
+// the nearest texel centre. radius2 and invRadius2 are R's (R finite: Validate); `steps`, cosBias,
+// sinBias and falloff are unused. rowSteps[y] receives the samples taken on the row.
+struct SaoParams {
+  float bias = 0;            // subtracted from n.v^
+  float intensityOverN = 0;  // intensity / N
+};
+
 // Scalar twins and Highway dispatch; each pair gives bit-identical results on every target.
 void PrepareRowsScalar(const PrepareArgs& a, int y0, int y1);
 void PrepareRowsSimd(const PrepareArgs& a, int y0, int y1);
@@ -210,6 +232,10 @@ void TangentRowsScalar(const TangentArgs& a, int j0, int j1);
 void TangentRowsSimd(const TangentArgs& a, int j0, int j1);
 void AoRowsScalar(const AoKernelArgs& a, int y0, int y1);
 void AoRowsSimd(const AoKernelArgs& a, int y0, int y1);
+void GtaoRowsScalar(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1);
+void GtaoRowsSimd(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1);
+void SaoRowsScalar(const AoKernelArgs& a, const SaoParams& p, int y0, int y1);
+void SaoRowsSimd(const AoKernelArgs& a, const SaoParams& p, int y0, int y1);
 void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1);
 void UpsampleRowsSimd(const UpsampleArgs& a, int y0, int y1);
 void BlurXRowsScalar(const BlurKernelArgs& a, int y0, int y1);

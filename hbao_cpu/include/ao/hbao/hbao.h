@@ -21,6 +21,41 @@ enum class HbaoTangent { kGradient, kNormal };
 enum class HbaoOffscreen { kClamp, kUnoccluded };
 enum class HbaoImplementation { kSimd, kScalarTwin };
 
+// The screen-space method the pipeline runs between its shared preparation (AO-resolution depth,
+// tangent frames, pattern) and its shared upsampling and blur:
+// - kHbao: Bavoil, Sainz, Dimitrov 2008 (DESIGN.md §1); matched truth: the `hbao` definition.
+// - kGtao: Jimenez, Wu, Pesce, Jarabo 2016 ("Practical Real-Time Strategies for Accurate Indirect
+//   Occlusion"): `directions` slices over [0, pi), each searched `steps` steps on both sides; two
+//   horizons clamped to the hemisphere around the normal projected onto the slice plane; the
+//   cosine-weighted inner integral in closed form, weighted by the projected normal's length.
+//   Matched truth: the `cosine` definition with the run's radius (no falloff).
+// - kGtaoBitmask: GTAO's slices with a visibility bitmask (Therrien, Levesque, Gilet 2023): every
+//   sample occludes the sectors between its front surface and front + gtao.thicknessWorld, so thin
+//   objects stop casting infinite shadows. Matched truth: `cosine`.
+// - kSao: the Scalable Ambient Obscurance family's estimator (McGuire, Mara, Luebke 2012; the
+//   per-sample form of HBAO+, ASSAO, CACAO): O = intensity / N * sum sat(n.v^ - bias) *
+//   sat(1 - |v|^2 / R^2) over N samples on a screen-space spiral; an estimator, not an integral,
+//   reported against both the `hbao` and the `cosine` truths.
+// GTAO and SAO read the surface normal from the tangent frame (HbaoSettings::tangent: `normal`
+// with G-buffer normals, the engines' choice, or `gradient`: the face normal of the depth); they
+// take no angle bias and no falloff option (Validate refuses them).
+enum class SsaoMethod { kHbao, kGtao, kGtaoBitmask, kSao };
+
+// GTAO's own parameters (kGtao, kGtaoBitmask).
+struct GtaoSettings {
+  double thicknessWorld = 0.5;  // bitmask: a sample's assumed thickness behind its front surface,
+                                // world units, (0, inf]; inf = a height field (the horizon method)
+  int sectors = 32;             // bitmask: sectors per slice, [1, 32]
+};
+
+// The SAO-family estimator's own parameters (kSao).
+struct SaoSettings {
+  int samples = 16;          // N spiral samples per pixel, [1, 1024]
+  double spiralTurns = 7.0;  // tau: turns of the spiral over the N samples, (0, 1024]
+  double bias = 0.1;         // subtracted from n.v^ (a cosine), [0, 1)
+  double intensity = 1.0;    // scale of the obscurance before A = sat(1 - O), [0, 100]
+};
+
 // Every HBAO parameter (DESIGN.md §1). Angles in radians, lengths in world units unless named Px.
 struct HbaoSettings {
   int directions = 6;      // Nd, [1, 256]; the seed talk's 6; directions are 2*pi/Nd apart
@@ -46,6 +81,9 @@ struct HbaoSettings {
   HbaoOffscreen offscreen = HbaoOffscreen::kClamp;  // clamp to the edge (relies on the bias) or
                                                     // count off-screen samples as unoccluded
   HbaoImplementation implementation = HbaoImplementation::kSimd;  // kScalarTwin: plain C++ twin
+  SsaoMethod method = SsaoMethod::kHbao;  // the kernel between the shared stages (SsaoMethod)
+  GtaoSettings gtao;                      // read by kGtao and kGtaoBitmask only
+  SaoSettings sao;                        // read by kSao only
 
   // Throws ao::Error naming the field when a value is outside its range.
   void Validate() const;
@@ -71,9 +109,10 @@ struct HbaoResult {
   Plane rawAccessibility;  // at AO resolution, before upsampling and blur
   HbaoTimings timings;
   std::string target;   // Highway target that ran ("AVX3", "AVX2", "SSE4", "SCALAR"), or "scalar-twin"
-  // Horizon samples taken: directions x the steps of every AO pixel that works (geometry with a
-  // projected radius of at least one pixel; see HbaoSettings::steps). Pixels under one pixel of
-  // radius and sky cost nothing and count nothing.
+  // Depth samples taken: HBAO directions x the steps of every AO pixel that works (geometry with
+  // a projected radius of at least one pixel; see HbaoSettings::steps); GTAO 2 x slices x steps
+  // per working pixel; SAO its spiral samples. Pixels under one pixel of radius and sky cost
+  // nothing and count nothing.
   std::int64_t samples = 0;
   HbaoTraffic traffic;
 };
@@ -145,9 +184,11 @@ HbaoNormals ParseHbaoNormals(const std::string& text);        // "gbuffer" | "re
 HbaoTangent ParseHbaoTangent(const std::string& text);        // "gradient" | "normal"
 HbaoOffscreen ParseHbaoOffscreen(const std::string& text);    // "clamp" | "unoccluded"
 int ParseHbaoPattern(const std::string& text);                // "none" -> 0, "NxN" -> N
+SsaoMethod ParseSsaoMethod(const std::string& text);          // "hbao" | "gtao" | "gtao-bitmask" | "sao"
 const char* Name(HbaoResolution v);
 const char* Name(HbaoNormals v);
 const char* Name(HbaoTangent v);
 const char* Name(HbaoOffscreen v);
+const char* Name(SsaoMethod v);
 
 }  // namespace ao

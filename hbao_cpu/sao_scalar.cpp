@@ -1,0 +1,9 @@
+// Scalar twin of the Sao kernel (hbao_kernels.h). Placeholder until the kernel lands.
+#include "ao/core/error.h"
+#include "hbao_kernels.h"
+
+namespace ao::hbao_detail {
+
+void SaoRowsScalar(const AoKernelArgs&, const SaoParams&, int, int) { throw Error("sao: the kernel is not built yet"); }
+
+}  // namespace ao::hbao_detail
