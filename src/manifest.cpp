@@ -326,6 +326,55 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
     m.hbao.offscreen = s.String("offscreen", {"clamp", "unoccluded"});
     s.Finish();
   }
+  if (const json* ms = top.Get("methods")) {
+    const std::vector<std::string> known = {"hbao", "gtao", "gtao-bitmask", "sao"};
+    if (!ms->is_array() || ms->empty()) top.Fail("methods", "must be a non-empty list of method names (hbao, gtao, gtao-bitmask, sao)");
+    for (const json& v : *ms) {
+      const std::string name = v.is_string() ? v.get<std::string>() : v.dump();
+      if (!v.is_string() || std::find(known.begin(), known.end(), name) == known.end())
+        top.Fail("methods", fmt::format("'{}' is not one of hbao, gtao, gtao-bitmask, sao", name));
+      if (std::find(m.methods.begin(), m.methods.end(), name) != m.methods.end())
+        top.Fail("methods", fmt::format("'{}' is listed twice", name));
+      m.methods.push_back(name);
+    }
+  }
+  auto methodSection = [&](const char* key, MethodSpec& spec) {
+    const json* j = top.Get(key);
+    if (!j) return;
+    Section s(*j, origin, key);
+    const std::string k = key;
+    HbaoSpec& c = spec.common;
+    if (k != "sao") {
+      if (auto v = s.Integer("directions", 1, 256)) c.directions = int(*v);
+      if (auto v = s.Integer("steps", 1, 1024)) c.steps = int(*v);
+    }
+    c.resolution = s.String("resolution", {"full", "half"});
+    if (auto v = s.Integer("blur_radius", 0, 64)) c.blurRadius = int(*v);
+    c.blurSharpness = s.Number("blur_sharpness", 0.0, 1e6);
+    c.maxRadiusPx = s.Number("max_radius_px", 1e-3, 1e5);
+    c.radius = s.Number("radius", 1e-30, 1e30, true);
+    c.normals = s.String("normals", {"gbuffer", "reconstruct"});
+    c.tangent = s.String("tangent", {"gradient", "normal"});
+    c.pattern = s.String("pattern");
+    c.offscreen = s.String("offscreen", {"clamp", "unoccluded"});
+    for (const char* only : {"angle_bias_deg", "falloff"})
+      if (j->is_object() && j->contains(only))
+        s.Fail(k + "." + only, "only HBAO has an angle bias and a falloff; the other methods take neither");
+    if (k == "gtao_bitmask") {
+      spec.thickness = s.Number("thickness", 1e-30, 1e30, true);
+      if (auto v = s.Integer("sectors", 1, 32)) spec.sectors = int(*v);
+    }
+    if (k == "sao") {
+      if (auto v = s.Integer("samples", 1, 1024)) spec.samples = int(*v);
+      spec.spiralTurns = s.Number("spiral_turns", 1e-6, 1024.0);
+      spec.bias = s.Number("bias", 0.0, 0.999999);
+      spec.intensity = s.Number("intensity", 0.0, 100.0);
+    }
+    s.Finish();
+  };
+  methodSection("gtao", m.gtao);
+  methodSection("gtao_bitmask", m.gtaoBitmask);
+  methodSection("sao", m.sao);
   if (const json* e = top.Get("effects")) {
     Section s(*e, origin, "effects");
     m.effects.alphaMask = ParseTristate(s, "alpha_mask");

@@ -16,6 +16,7 @@ add_library(aoval_cli STATIC
   cmd_sweep.cpp
   cmd_hbao.cpp
   cmd_run.cpp
+  pipeline.cpp
 )
 target_include_directories(aoval_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aoval_cli PUBLIC aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)

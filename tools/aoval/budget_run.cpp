@@ -98,14 +98,22 @@ double RmsChange(const Plane& a, const Plane& b, const GBuffer& g) {
 
 }  // namespace
 
-BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBufferOptions& gopt, const HbaoSettings& hbao,
-                    const ReferenceSettings& reference, double sceneRmsStderr, const BudgetRunSettings& settings) {
+namespace {
+void CheckBudgetSettings(const BudgetRunSettings& settings) {
   if (settings.maxDirections < 1 || settings.maxDirections > 256)
     throw Error(fmt::format("error budget: max directions {} must be in [1, 256]", settings.maxDirections));
   if (settings.maxSteps < 1 || settings.maxSteps > 1024)
     throw Error(fmt::format("error budget: max steps {} must be in [1, 1024]", settings.maxSteps));
   if (settings.referenceDivisor < 1 || settings.referenceDivisor > 64)
     throw Error(fmt::format("error budget: reference divisor {} must be in [1, 64]", settings.referenceDivisor));
+}
+}  // namespace
+
+BudgetRun RunBudgetReferences(const RayScene& scene, const GBuffer& gbuffer, const GBufferOptions& gopt,
+                              const std::vector<HbaoSettings>& methods, const ReferenceSettings& reference,
+                              const BudgetRunSettings& settings) {
+  CheckBudgetSettings(settings);
+  AO_CHECK(!methods.empty());
   BudgetRun out;
   ReferenceSettings rs = reference;
   if (rs.stderrTarget > 0.0) {
@@ -115,9 +123,11 @@ BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBuffer
     rs.spp = std::min(rs.spp, batches * rs.batchSpp);
   }
   out.layerSettings = rs;
-  out.guardBandPx = settings.guardBandPx >= 0 ? settings.guardBandPx : AutoGuardBand(gbuffer, hbao);
-  out.tolerance = settings.convergenceTolerance > 0.0 ? settings.convergenceTolerance
-                                                      : AutoConvergenceTolerance(sceneRmsStderr);
+  out.guardBandPx = settings.guardBandPx;
+  if (out.guardBandPx < 0) {
+    out.guardBandPx = 0;
+    for (const HbaoSettings& m : methods) out.guardBandPx = std::max(out.guardBandPx, AutoGuardBand(gbuffer, m));
+  }
 
   double t = NowMs();
   out.layer = LayerReference(gbuffer, 0, rs, "budget: depth-layer reference");
@@ -127,7 +137,11 @@ BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBuffer
     // Only pixels whose projected radius reaches the screen's edge can see the band (the rule that
     // sizes the band); elsewhere R_guard traces the same rays on the same layer as R_layer, with
     // the same sample sequences, so it takes R_layer's values instead of tracing them again.
-    std::vector<std::uint8_t> reach = ReachesBorder(gbuffer, hbao);
+    std::vector<std::uint8_t> reach = ReachesBorder(gbuffer, methods.front());
+    for (std::size_t k = 1; k < methods.size(); ++k) {
+      const std::vector<std::uint8_t> more = ReachesBorder(gbuffer, methods[k]);
+      for (std::size_t i = 0; i < reach.size(); ++i) reach[i] = reach[i] | more[i];
+    }
     if (settings.traceWholeGuard) std::fill(reach.begin(), reach.end(), std::uint8_t(1));
     const GBuffer wide = RenderGBuffer(scene, gbuffer.camera.WithGuardBand(out.guardBandPx), gopt);
     out.guard = LayerReference(wide, out.guardBandPx, rs, "budget: guard-band reference", &reach);
@@ -145,26 +159,47 @@ BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBuffer
     out.guard = out.layer;
   }
   out.guardMs = NowMs() - t;
+  return out;
+}
 
-  // HBAO: the run's resolution without blur; full resolution without blur; then doubled sampling.
-  t = NowMs();
-  HbaoSettings s = hbao;
+void RunBudgetVariants(const GBuffer& gbuffer, const HbaoSettings& method, double sceneRmsStderr,
+                       const BudgetRunSettings& settings, BudgetRun& out) {
+  CheckBudgetSettings(settings);
+  out.tolerance = settings.convergenceTolerance > 0.0 ? settings.convergenceTolerance
+                                                      : AutoConvergenceTolerance(sceneRmsStderr);
+  out.levels.clear();
+  out.convergedWithinTolerance = false;
+  // The method: the run's resolution without blur; full resolution without blur; then doubled sampling.
+  const double t = NowMs();
+  const bool sao = method.method == SsaoMethod::kSao;
+  HbaoSettings s = method;
   s.blurRadius = 0;
   out.resolution = RunHbao(gbuffer, s);
   // Full resolution keeps the run's reach in world space: its radius cap is in AO pixels.
   s.resolution = HbaoResolution::kFull;
-  if (hbao.resolution == HbaoResolution::kHalf) s.maxRadiusPx = std::min(4096.0, 2.0 * hbao.maxRadiusPx);
-  out.raw = hbao.resolution == HbaoResolution::kFull ? out.resolution : RunHbao(gbuffer, s);
-  out.levels.push_back({s.directions, s.steps, 0.0});
+  if (method.resolution == HbaoResolution::kHalf) s.maxRadiusPx = std::min(4096.0, 2.0 * method.maxRadiusPx);
+  out.raw = method.resolution == HbaoResolution::kFull ? out.resolution : RunHbao(gbuffer, s);
+  auto level = [&](double change) {
+    return sao ? ConvergenceLevel{s.sao.samples, 0, change} : ConvergenceLevel{s.directions, s.steps, change};
+  };
+  out.levels.push_back(level(0.0));
   Plane previous = out.raw.accessibility;
   out.converged = out.raw;
   out.convergedSettings = s;
-  while (s.directions < settings.maxDirections || s.steps < settings.maxSteps) {
-    s.directions = std::min(settings.maxDirections, s.directions * 2);
-    s.steps = std::min(settings.maxSteps, s.steps * 2);
+  constexpr int kMaxSaoSamples = 1024;  // SaoSettings' cap
+  auto more = [&] {
+    return sao ? s.sao.samples < kMaxSaoSamples : (s.directions < settings.maxDirections || s.steps < settings.maxSteps);
+  };
+  while (more()) {
+    if (sao) {
+      s.sao.samples = std::min(kMaxSaoSamples, s.sao.samples * 2);
+    } else {
+      s.directions = std::min(settings.maxDirections, s.directions * 2);
+      s.steps = std::min(settings.maxSteps, s.steps * 2);
+    }
     HbaoResult r = RunHbao(gbuffer, s);
     const double change = RmsChange(r.accessibility, previous, gbuffer);
-    out.levels.push_back({s.directions, s.steps, change});
+    out.levels.push_back(level(change));
     previous = r.accessibility;
     out.converged = std::move(r);
     out.convergedSettings = s;
@@ -174,6 +209,12 @@ BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBuffer
     }
   }
   out.hbaoMs = NowMs() - t;
+}
+
+BudgetRun RunBudget(const RayScene& scene, const GBuffer& gbuffer, const GBufferOptions& gopt, const HbaoSettings& hbao,
+                    const ReferenceSettings& reference, double sceneRmsStderr, const BudgetRunSettings& settings) {
+  BudgetRun out = RunBudgetReferences(scene, gbuffer, gopt, {hbao}, reference, settings);
+  RunBudgetVariants(gbuffer, hbao, sceneRmsStderr, settings, out);
   return out;
 }
 

@@ -63,6 +63,19 @@ struct BudgetRun {
                                        // reaches the edge; elsewhere it is R_layer (same rays, layer)
 };
 
+// The two halves of RunBudget, for runs of several methods: the depth-layer truths depend only on
+// the reference's definition and on the reach of the methods that use it (the guard band is the
+// largest AutoGuardBand of `methods`, R_guard traced where any of them reaches the edge), so they are
+// traced once per definition; the variants (X_res, X_raw, X_conv) are per method. The first fills
+// guardBandPx, layer, guard, layerSettings, layerMs, guardMs and guardTracedPixels of its result;
+// the second fills the rest of `out` (tolerance: as RunBudget's). For SAO the doubling doubles the
+// spiral samples (capped at 1024) and levels[].directions holds them (steps 0).
+BudgetRun RunBudgetReferences(const RayScene& scene, const GBuffer& gbuffer, const GBufferOptions& gopt,
+                              const std::vector<HbaoSettings>& methods, const ReferenceSettings& reference,
+                              const BudgetRunSettings& settings = {});
+void RunBudgetVariants(const GBuffer& gbuffer, const HbaoSettings& method, double sceneRmsStderr,
+                       const BudgetRunSettings& settings, BudgetRun& out);
+
 // `scene`: the run's RayScene (renders the guard band's G-buffer); `gbuffer`: the run's, rendered
 // from `scene` with `gopt`; `reference`: the scene reference's settings (R_layer and R_guard use the
 // same definition, sampler, seed and stopping rule, paired pixel by pixel with R_scene);

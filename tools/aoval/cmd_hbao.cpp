@@ -31,6 +31,9 @@ struct HbaoArgs {
   int directions = 0, steps = 0, blurRadius = 0, repeat = 1;
   double radius = 0, maxRadiusPx = 0, angleBiasDeg = 0, blurSharpness = 0;
   std::string falloff, resolution, normals, tangent, pattern, offscreen, simd = "auto", implementation = "simd";
+  std::string method = "hbao", thickness;
+  int sectors = 0, samples = 0;
+  double spiralTurns = 0, saoBias = 0, intensity = 0;
   std::uint64_t seed = 1;
 };
 
@@ -48,12 +51,21 @@ nlohmann::json ToJson(const Stat& s) { return {{"median", s.median}, {"min", s.m
 
 void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<HbaoArgs>();
-  CLI::App* sub = app.add_subcommand("hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008) on a G-buffer EXR");
+  CLI::App* sub = app.add_subcommand(
+      "hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008), or with --method GTAO or SAO, on a G-buffer EXR");
+  sub->alias("ssao");
+  auto* oMethod = sub->add_option("--method", a->method, "hbao | gtao | gtao-bitmask | sao (default hbao)");
+  auto* oThickness = sub->add_option("--thickness", a->thickness, "gtao-bitmask: occluder thickness, world units or inf (default 0.5)");
+  auto* oSectors = sub->add_option("--sectors", a->sectors, "gtao-bitmask: sectors per slice (default 32)")->check(CLI::Range(1, 32));
+  auto* oSamples = sub->add_option("--samples", a->samples, "sao: spiral samples per pixel (default 16)")->check(CLI::Range(1, 1024));
+  auto* oTurns = sub->add_option("--spiral-turns", a->spiralTurns, "sao: turns of the spiral (default 7)");
+  auto* oSaoBias = sub->add_option("--sao-bias", a->saoBias, "sao: bias subtracted from n.v (default 0.1)");
+  auto* oIntensity = sub->add_option("--intensity", a->intensity, "sao: intensity (default 1)");
   sub->add_option("GBUFFER", a->gbuffer, "G-buffer EXR (from `aoval gbuffer` or your engine)")->required();
   sub->add_option("--out", a->out, "Output AO EXR (channel Y = accessibility)")->required();
   sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and \"hbao\" sections");
-  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd (default 6)")->check(CLI::Range(1, 256));
-  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns (default 6)")->check(CLI::Range(1, 1024));
+  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd, GTAO: slices (default 6)")->check(CLI::Range(1, 256));
+  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns, GTAO: per side (default 6)")->check(CLI::Range(1, 1024));
   auto* oRadius = sub->add_option(
       "--radius", a->radius,
       "AO radius R in world units, or inf (default: the manifest's, else the G-buffer's aoval:aoRadius)");
@@ -73,16 +85,25 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--repeat", a->repeat, "Timed runs after one warm-up run when > 1 (median and spread in the JSON)")
       ->check(CLI::Range(1, 1000));
   sub->callback([a, &global, &run, oDirections, oSteps, oRadius, oMaxPx, oBias, oFalloff, oRes, oBlurR, oBlurS,
-                 oNormals, oTangent, oPattern, oOff] {
+                 oNormals, oTangent, oPattern, oOff, oMethod, oThickness, oSectors, oSamples, oTurns, oSaoBias, oIntensity] {
     run = [=, &global] {
+      const SsaoMethod method = ParseOption("--method", [&] { return ParseSsaoMethod(a->method); });
       HbaoSettings s;
+      if (method != SsaoMethod::kHbao) {
+        s.method = method;
+        s.tangent = HbaoTangent::kNormal;  // the methods that read the normal read the G-buffer's
+      }
       // Where R comes from: it sets the scale of everything, so it is never silently 1.
       std::string radiusFrom;
       // Manifest defaults first ("ao" supplies radius, falloff and bias unless "hbao" overrides).
       if (!a->manifest.empty()) {
         const Manifest m = LoadManifest(a->manifest);
-        s = HbaoSettingsFromManifest(m, s.radiusWorld);
-        if (m.hbao.radius || m.ao.radius) radiusFrom = "manifest";
+        s = MethodSettingsFromManifest(m, method, s.radiusWorld);
+        const bool fromSection = method == SsaoMethod::kHbao ? bool(m.hbao.radius)
+                                 : method == SsaoMethod::kGtao ? bool(m.gtao.common.radius)
+                                 : method == SsaoMethod::kGtaoBitmask ? bool(m.gtaoBitmask.common.radius)
+                                                                      : bool(m.sao.common.radius);
+        if (fromSection || m.ao.radius) radiusFrom = "manifest";
       }
       if (oDirections->count()) s.directions = a->directions;
       if (oSteps->count()) s.steps = a->steps;
@@ -100,6 +121,19 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (oTangent->count()) s.tangent = ParseOption("--tangent", [&] { return ParseHbaoTangent(a->tangent); });
       if (oPattern->count()) s.patternSize = ParseOption("--pattern", [&] { return ParseHbaoPattern(a->pattern); });
       if (oOff->count()) s.offscreen = ParseOption("--offscreen", [&] { return ParseHbaoOffscreen(a->offscreen); });
+      if (oThickness->count())
+        s.gtao.thicknessWorld = ParseOption("--thickness", [&] { return ParseRadiusText(a->thickness, "--thickness"); });
+      if (oSectors->count()) s.gtao.sectors = a->sectors;
+      if (oSamples->count()) s.sao.samples = a->samples;
+      if (oTurns->count()) s.sao.spiralTurns = a->spiralTurns;
+      if (oSaoBias->count()) s.sao.bias = a->saoBias;
+      if (oIntensity->count()) s.sao.intensity = a->intensity;
+      const bool gtaoOnly = oThickness->count() || oSectors->count();
+      const bool saoOnly = oSamples->count() || oTurns->count() || oSaoBias->count() || oIntensity->count();
+      if (gtaoOnly && method != SsaoMethod::kGtaoBitmask)
+        throw UsageError("--thickness and --sectors are options of --method gtao-bitmask");
+      if (saoOnly && method != SsaoMethod::kSao)
+        throw UsageError("--samples, --spiral-turns, --sao-bias and --intensity are options of --method sao");
       s.patternSeed = a->seed;
       if (a->implementation == "scalar-twin") s.implementation = HbaoImplementation::kScalarTwin;
       else if (a->implementation != "simd")
@@ -139,14 +173,9 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                                 &total = times.total;
       AoImage image;
       image.accessibility = r.accessibility;
-      image.attributes["producer"] = "hbao";
+      image.attributes["producer"] = Name(s.method);
       image.attributes["simd_target"] = r.target;
-      image.attributes["settings"] =
-          fmt::format("directions={} steps={} radius={} max_radius_px={} angle_bias_deg={} falloff={} resolution={} "
-                      "blur_radius={} blur_sharpness={} normals={} tangent={} pattern={} offscreen={} seed={}",
-                      s.directions, s.steps, s.radiusWorld, s.maxRadiusPx, s.angleBiasRad * 180.0 / kPi,
-                      s.falloff.Name(), Name(s.resolution), s.blurRadius, s.blurSharpness, Name(s.normals),
-                      Name(s.tangent), s.patternSize, Name(s.offscreen), s.patternSeed);
+      image.attributes["settings"] = HbaoSettingsJson(s).dump();
       const double tWriteStart = NowMs();
       WriteAoExr(a->out, image);
       const double tWrite = NowMs();
@@ -161,6 +190,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const Stat aoStat = Summarise(ao);
       if (!global.jsonPath.empty()) {
         nlohmann::json rec = NewRunRecord("hbao");
+        rec["method"] = Name(s.method);
         rec["gbuffer"] = a->gbuffer;
         rec["out"] = a->out;
         if (!a->manifest.empty()) rec["manifest"] = a->manifest;
@@ -169,21 +199,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         rec["simd_requested"] = a->simd;
         rec["seed"] = s.patternSeed;
         rec["radius_from"] = radiusFrom;  // "command line", "manifest" or "gbuffer" (aoval:aoRadius)
-        rec["settings"] = {{"directions", s.directions},
-                           {"steps", s.steps},
-                           {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
-                           {"max_radius_px", s.maxRadiusPx},
-                           {"angle_bias_deg", s.angleBiasRad * 180.0 / kPi},
-                           {"falloff", s.falloff.Name()},
-                           {"resolution", Name(s.resolution)},
-                           {"blur_radius", s.blurRadius},
-                           {"blur_sharpness", s.blurSharpness},
-                           {"normals", Name(s.normals)},
-                           {"tangent", Name(s.tangent)},
-                           {"pattern", s.patternSize == 0 ? std::string("none")
-                                                          : fmt::format("{}x{}", s.patternSize, s.patternSize)},
-                           {"offscreen", Name(s.offscreen)},
-                           {"implementation", a->implementation}};
+        rec["settings"] = HbaoSettingsJson(s);  // the one writer of HBAO settings (settings.h)
         rec["resolution"] = {g.Width(), g.Height()};
         rec["ao_resolution"] = {r.rawAccessibility.width, r.rawAccessibility.height};
         rec["results"] = {{"mean_accessibility", mean},

@@ -152,20 +152,25 @@ int RunSweep(const SweepOptions& o, int threads) {
     std::vector<double> times;
     AoImage test;
     if (p.kind == "hbao") {
-      HbaoSettings s = sceneHbao;
+      // The method's own settings from the manifest, then the grid's values.
+      const SsaoMethod method = ParseSsaoMethod(p.method);
+      HbaoSettings s = method == SsaoMethod::kHbao ? sceneHbao
+                                                   : MethodSettingsFromManifest(scene.manifest, method, scene.defaultRadiusWorld);
       s.directions = p.directions;
       s.steps = p.steps;
+      if (method == SsaoMethod::kSao) s.sao.samples = p.samples;
+      if (method == SsaoMethod::kGtaoBitmask && p.thickness > 0) s.gtao.thicknessWorld = p.thickness;
       s.radiusWorld = radius;
-      s.angleBiasRad = biasRad;
+      if (method == SsaoMethod::kHbao) s.angleBiasRad = biasRad;
       s.resolution = ParseHbaoResolution(p.resolution);
       if (!p.blur) s.blurRadius = 0;
-      for (int i = 0; i < c.warmup; ++i) RunHbao(gbuffer, s);
-      for (int i = 0; i < c.repeats; ++i) {
-        const double t0 = NowMs();
-        HbaoResult r = RunHbao(gbuffer, s);
-        times.push_back(NowMs() - t0);
-        if (i == 0) test.accessibility = std::move(r.accessibility);
-      }
+      s.Validate();
+      // One workspace across the runs (settings.h, RunHbaoTimed): the timed runs measure the
+      // method, not page faults of fresh buffers.
+      HbaoTimingSeries series;
+      HbaoResult r = RunHbaoTimed(gbuffer, s, c.warmup, c.repeats, series);
+      times = series.total;
+      test.accessibility = std::move(r.accessibility);
     } else {
       // The ladder uses another seed than the converged reference, so their noise is independent.
       for (int i = 0; i < c.referenceRepeats; ++i) {
@@ -192,9 +197,7 @@ int RunSweep(const SweepOptions& o, int threads) {
     for (const report::RegionMetrics& m : cmp.regions)
       if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
     fmt::print(Out(), "sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
-               p.kind == "hbao"
-                   ? fmt::format("{}d x {}s {}{}", p.directions, p.steps, p.resolution, p.blur ? " blur" : "")
-                   : fmt::format("{} spp", p.spp),
+               p.kind == "hbao" ? report::SweepPointName(report::PointJson(p)) : fmt::format("{} spp", p.spp),
                median, c.metric, rec.value(c.metric, 0.0));
     Out().flush();
     records.push_back(std::move(rec));

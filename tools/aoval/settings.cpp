@@ -1,6 +1,7 @@
 // Manifest -> settings resolution shared by the commands (see settings.h).
 #include "settings.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -42,6 +43,77 @@ HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadi
   if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
   if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
   return s;
+}
+
+std::vector<SsaoMethod> MethodsFromManifest(const Manifest& m) {
+  std::vector<SsaoMethod> out;
+  for (const std::string& name : m.methods) out.push_back(ParseSsaoMethod(name));
+  if (out.empty()) out.push_back(SsaoMethod::kHbao);
+  return out;
+}
+
+std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* option) {
+  if (text == "all") return {SsaoMethod::kHbao, SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask, SsaoMethod::kSao};
+  std::vector<SsaoMethod> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string name = text.substr(start, comma - start);
+    SsaoMethod mth;
+    try {
+      mth = ParseSsaoMethod(name);
+    } catch (const Error& e) {
+      throw UsageError(fmt::format("{} {}: {}", option, text, e.what()));
+    }
+    if (std::find(out.begin(), out.end(), mth) != out.end())
+      throw UsageError(fmt::format("{} {}: '{}' is listed twice", option, text, name));
+    out.push_back(mth);
+    start = comma + 1;
+  }
+  return out;
+}
+
+HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, double sceneDefaultRadius) {
+  HbaoSettings s = HbaoSettingsFromManifest(m, sceneDefaultRadius);
+  if (method == SsaoMethod::kHbao) return s;
+  const MethodSpec& spec = method == SsaoMethod::kGtao ? m.gtao : method == SsaoMethod::kGtaoBitmask ? m.gtaoBitmask : m.sao;
+  const HbaoSpec& h = spec.common;
+  s.method = method;
+  s.angleBiasRad = 0.0;
+  s.falloff = Falloff{};
+  s.radiusWorld = h.radius.value_or(m.ao.radius.value_or(sceneDefaultRadius));
+  s.tangent = HbaoTangent::kNormal;
+  if (h.directions) s.directions = *h.directions;
+  if (h.steps) s.steps = *h.steps;
+  if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
+  if (h.blurRadius) s.blurRadius = *h.blurRadius;
+  if (h.blurSharpness) s.blurSharpness = *h.blurSharpness;
+  if (h.maxRadiusPx) s.maxRadiusPx = *h.maxRadiusPx;
+  if (h.normals) s.normals = ParseHbaoNormals(*h.normals);
+  if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
+  if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
+  if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+  if (spec.thickness) s.gtao.thicknessWorld = *spec.thickness;
+  if (spec.sectors) s.gtao.sectors = *spec.sectors;
+  if (spec.samples) s.sao.samples = *spec.samples;
+  if (spec.spiralTurns) s.sao.spiralTurns = *spec.spiralTurns;
+  if (spec.bias) s.sao.bias = *spec.bias;
+  if (spec.intensity) s.sao.intensity = *spec.intensity;
+  return s;
+}
+
+const char* MatchedDefinition(SsaoMethod method) {
+  return method == SsaoMethod::kGtao || method == SsaoMethod::kGtaoBitmask ? "cosine" : "hbao";
+}
+
+const char* MethodDisplayName(SsaoMethod method) {
+  switch (method) {
+    case SsaoMethod::kHbao: return "HBAO";
+    case SsaoMethod::kGtao: return "GTAO";
+    case SsaoMethod::kGtaoBitmask: return "GTAO bitmask";
+    case SsaoMethod::kSao: return "SAO";
+  }
+  return "?";
 }
 
 AoDefinition PresetFromManifest(const Manifest& m, const std::string& name, double sceneDefaultRadius) {
@@ -107,10 +179,13 @@ void HbaoTimingSeries::Add(const HbaoTimings& t) {
 HbaoResult RunHbaoTimed(const GBuffer& gbuffer, const HbaoSettings& settings, int warmups, int runs,
                         HbaoTimingSeries& series) {
   AO_CHECK(warmups >= 0 && runs >= 1);
-  for (int i = 0; i < warmups; ++i) (void)RunHbao(gbuffer, settings);
+  // One workspace for all runs, as a renderer's frame loop keeps its buffers: the timed runs then
+  // measure the kernels, not page faults of fresh planes (hbao.h, HbaoWorkspace).
+  HbaoWorkspace workspace;
   HbaoResult r;
+  for (int i = 0; i < warmups; ++i) RunHbao(gbuffer, settings, workspace, r);
   for (int i = 0; i < runs; ++i) {
-    r = RunHbao(gbuffer, settings);
+    RunHbao(gbuffer, settings, workspace, r);
     series.Add(r.timings);
   }
   return r;
@@ -128,7 +203,7 @@ nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
 }
 
 nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
-  return {{"directions", s.directions},
+  nlohmann::json j = {{"directions", s.directions},
           {"steps", s.steps},
           {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
           {"max_radius_px", s.maxRadiusPx},
@@ -143,6 +218,24 @@ nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
           {"pattern_seed", s.patternSeed},
           {"offscreen", Name(s.offscreen)},
           {"implementation", s.implementation == HbaoImplementation::kSimd ? "simd" : "scalar-twin"}};
+  j["method"] = Name(s.method);
+  if (s.method == SsaoMethod::kGtaoBitmask) {
+    j["thickness"] = std::isfinite(s.gtao.thicknessWorld) ? nlohmann::json(s.gtao.thicknessWorld) : nlohmann::json("inf");
+    j["sectors"] = s.gtao.sectors;
+  }
+  if (s.method == SsaoMethod::kSao) {
+    j.erase("directions");
+    j.erase("steps");
+    j["samples"] = s.sao.samples;
+    j["spiral_turns"] = s.sao.spiralTurns;
+    j["bias"] = s.sao.bias;
+    j["intensity"] = s.sao.intensity;
+  }
+  if (s.method != SsaoMethod::kHbao) {
+    j.erase("angle_bias_deg");
+    j.erase("falloff");
+  }
+  return j;
 }
 
 double ParseRadiusText(const std::string& text, const char* option) {

@@ -23,6 +23,22 @@ double HbaoAngleBiasRad(const Manifest& m);
 // Every HBAO setting the manifest gives, on top of HbaoSettings' defaults.
 HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius);
 
+// The screen-space methods a run computes: the manifest's "methods", else HBAO alone.
+std::vector<SsaoMethod> MethodsFromManifest(const Manifest& m);
+// Parses "hbao,gtao,..." or "all" (every method); throws ao::UsageError naming `option`.
+std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* option);
+// Settings of `method`: HBAO's are HbaoSettingsFromManifest's; the others start from HBAO's shared
+// pipeline keys (resolution, blur, pattern, off-screen policy, max radius, directions and steps),
+// take no angle bias and no falloff, radius gtao.radius (etc.), else ao.radius, else the scene's
+// (the cosine truth's radius), tangent "normal", then their own section (MethodSpec).
+HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, double sceneDefaultRadius);
+// The reference definition each method approximates: "hbao" for HBAO, "cosine" for GTAO and its
+// bitmask variant; SAO, an estimator, is reported against both and budgeted against "hbao".
+const char* MatchedDefinition(SsaoMethod method);
+// The manifest/report key of a method: "hbao", "gtao", "gtao-bitmask", "sao"; its display name:
+// "HBAO", "GTAO", "GTAO bitmask", "SAO".
+const char* MethodDisplayName(SsaoMethod method);
+
 // The named definition (DESIGN.md §1) for this manifest. Every ao key is honoured or refused
 // (CheckAoKeys in ao/core/manifest.h; the README's "AO definitions" has the table):
 //   hbao:      uniform weighting with the HBAO run's radius, falloff and angle bias, so that the

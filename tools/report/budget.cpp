@@ -177,7 +177,6 @@ nlohmann::json WriteBudget(const std::string& dir, const Budget& b, const nlohma
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir)) throw Error(fmt::format("{}: cannot create the budget folder: {}", dir, ec.message()));
-  const std::string base = fs::path(dir).filename().string();
   nlohmann::json images = nlohmann::json::object();
   auto write = [&](const std::string& key, const Plane& plane, const std::string& quantity) {
     WriteBinaryFile((fs::path(dir) / (key + ".png")).string(), SignedErrorPng(plane, b.valid, signedScale));
@@ -187,7 +186,7 @@ nlohmann::json WriteBudget(const std::string& dir, const Budget& b, const nlohma
     img.Add("Y", plane);
     img.stringAttributes["aoval:quantity"] = quantity;
     WriteExr((fs::path(dir) / (key + ".exr")).string(), img);
-    images[key] = base + "/" + key + ".png";
+    images[key] = key + ".png";  // relative to budget.json's folder
   };
   for (std::size_t c = 0; c < b.components.size(); ++c)
     write(BudgetComponents()[c].key, b.components[c], BudgetComponents()[c].formula);

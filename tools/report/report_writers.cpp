@@ -12,6 +12,7 @@
 #include "ao/report/error_maps.h"
 #include "ao/report/layout.h"
 #include "ao/report/report.h"
+#include "ao/report/sweep.h"
 #include "xml_util.h"
 
 namespace ao::report {
@@ -182,11 +183,32 @@ LoadedResults LoadResults(const std::string& dir) {
   const fs::path sweepPath = fs::path(dir) / kSweepFile;
   if (fs::is_regular_file(runPath, ec)) r.run = ReadJson(runPath.string());
   if (fs::is_regular_file(sweepPath, ec)) r.sweep = ReadJson(sweepPath.string());
-  const fs::path budgetPath = fs::path(dir) / kBudgetDir / kBudgetFile;
-  if (fs::is_regular_file(budgetPath, ec)) {
-    r.budget = ReadJson(budgetPath.string());
-    if (!r.budget.is_object() || !r.budget.contains("regions") || !r.budget["regions"].is_object())
+  auto readBudget = [&](const fs::path& folder) {
+    const fs::path budgetPath = fs::path(dir) / folder / kBudgetFile;
+    if (!fs::is_regular_file(budgetPath, ec)) return;
+    nlohmann::json b = ReadJson(budgetPath.string());
+    if (!b.is_object() || !b.contains("regions") || !b["regions"].is_object())
       throw Error(fmt::format("{}: missing object 'regions'", budgetPath.string()));
+    b["folder"] = folder.string();
+    r.budgets.push_back(std::move(b));
+  };
+  readBudget(kBudgetDir);
+  if (!r.budgets.empty()) {
+    r.budget = r.budgets.front();
+    std::vector<std::string> sub;
+    for (auto it = fs::directory_iterator(fs::path(dir) / kBudgetDir, ec); it != fs::directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      if (it->is_directory()) sub.push_back(it->path().filename().string());
+    }
+    std::vector<std::string> order;  // run.json's method order, then the rest by name
+    if (r.run.is_object() && r.run.contains("method_order") && r.run["method_order"].is_array())
+      for (const auto& mth : r.run["method_order"])
+        if (mth.is_string()) order.push_back(mth.get<std::string>());
+    std::sort(sub.begin(), sub.end(), [&](const std::string& a, const std::string& b) {
+      const auto ia = std::find(order.begin(), order.end(), a), ib = std::find(order.begin(), order.end(), b);
+      return ia != ib ? ia < ib : a < b;
+    });
+    for (const std::string& s : sub) readBudget(fs::path(kBudgetDir) / s);
   }
   // run.json may say in which order its comparisons matter ("comparison_order", folders relative
   // to DIR); the rest keep their path order after them.
@@ -229,21 +251,33 @@ void ApplyBaseline(LoadedResults& r, const std::string& baselinePath) {
 
 namespace {
 
-// The error budget: bars, the table per region, the component images in a row.
-std::string BudgetSection(const LoadedResults& r) {
-  const nlohmann::json& b = r.budget;
-  std::string h = "<section id=\"budget\">\n<h2>Error budget: why the method differs from the ray-traced truth</h2>\n";
+std::string MethodKeyLabel(const std::string& key) { return key.empty() ? std::string("X") : MethodLabel(key); }
+
+// A convergence level in words: "24&#215;24" (directions x steps) or "256 samples" (SAO).
+std::string LevelText(const nlohmann::json& l) {
+  if (l.contains("samples")) return fmt::format("{} samples", int(Num(l, "samples")));
+  return fmt::format("{}&#215;{}", int(Num(l, "directions")), int(Num(l, "steps")));
+}
+
+// The error budget of one method: bars, the table per region, the component images in a row.
+std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool first) {
+  const std::string method = Str(b, "method");
+  const std::string def = Str(b, "definition").empty() ? std::string("hbao") : Str(b, "definition");
+  std::string h = fmt::format(
+      "<section id=\"{}\">\n<h2>Error budget{}: why {} differs from the ray-traced truth ({})</h2>\n",
+      first ? std::string("budget") : "budget-" + XmlEscape(method),
+      r.budgets.size() > 1 ? " of " + XmlEscape(MethodKeyLabel(method)) : std::string(),
+      r.budgets.size() > 1 ? XmlEscape(MethodKeyLabel(method)) : std::string("the method"), XmlEscape(def));
   const nlohmann::json conv = b.contains("converged") ? b["converged"] : nlohmann::json::object();
   // How far X_conv is from converged: the last doubling's change, against the tolerance.
-  std::string convText = fmt::format("converged sampling {}&#215;{} directions&#215;steps", int(Num(conv, "directions")),
-                                     int(Num(conv, "steps")));
+  std::string convText = conv.contains("samples") ? fmt::format("converged sampling {}", LevelText(conv))
+                                                  : fmt::format("converged sampling {} directions&#215;steps", LevelText(conv));
   if (conv.contains("levels") && conv["levels"].is_array() && conv["levels"].size() >= 2) {
     const nlohmann::json& last = conv["levels"].back();
     const nlohmann::json& prev = conv["levels"][conv["levels"].size() - 2];
-    convText += fmt::format(": doubling {}&#215;{} to {}&#215;{} changed the image by {:.3g} RMS, {} the tolerance "
+    convText += fmt::format(": doubling {} to {} changed the image by {:.3g} RMS, {} the tolerance "
                             "{:.3g}{}",
-                            int(Num(prev, "directions")), int(Num(prev, "steps")), int(Num(last, "directions")),
-                            int(Num(last, "steps")), Num(last, "rms_change"),
+                            LevelText(prev), LevelText(last), Num(last, "rms_change"),
                             conv.value("within_tolerance", false) ? "below" : "above", Num(conv, "tolerance"),
                             conv.value("within_tolerance", false)
                                 ? ""
@@ -255,7 +289,7 @@ std::string BudgetSection(const LoadedResults& r) {
       "each is the step between two of R_scene &#8594; R_guard &#8594; R_layer &#8594; X_conv &#8594; X_raw &#8594; "
       "X_res &#8594; X. Guard band {} px; {}. \"RMSE without\" is the total's RMSE with that component removed: what "
       "fixing it alone would give (components of opposite sign cancel, so it can be larger than the total).</p>\n",
-      XmlEscape(Str(b, "method").empty() ? std::string("X") : Str(b, "method")), int(Num(b, "guard_band_px")), convText);
+      XmlEscape(method.empty() ? std::string("X") : method), int(Num(b, "guard_band_px")), convText);
   h += BudgetBarsSvg(b);
   // Table: one row per region; per component RMS, bias and RMSE without.
   h += "<table class=\"budget\">\n<thead><tr><th>region</th><th>pixels</th><th>total RMSE</th>";
@@ -295,7 +329,7 @@ std::string BudgetSection(const LoadedResults& r) {
   for (const BudgetComponentInfo& c : BudgetComponents()) shown.emplace_back(c.key, std::string(c.name) + " = " + c.formula);
   shown.emplace_back("definition", "definition = R_scene(hbao) &#8722; R_scene(cosine)");
   for (const auto& [key, caption] : shown) {
-    const std::string uri = PngUri(r.dir, images, key.c_str());
+    const std::string uri = PngUri((fs::path(r.dir) / Str(b, "folder")).string(), images, key.c_str());
     if (uri.empty()) continue;
     h += fmt::format("<figure><img alt=\"budget {}\" src=\"{}\"><figcaption>{}</figcaption></figure>\n", key, uri,
                      caption);
@@ -308,20 +342,73 @@ std::string BudgetSection(const LoadedResults& r) {
   return h;
 }
 
+// aoval run with several methods: one row each, side by side on the same G-buffer.
+std::string MethodsSection(const LoadedResults& r) {
+  const nlohmann::json& ms = r.run["methods"];
+  std::string h =
+      "<section id=\"methods\">\n<h2>Methods side by side (same G-buffer, same truths)</h2>\n<table "
+      "class=\"summary\">\n<thead><tr><th>method</th><th>approximates</th><th>sampling</th><th>total ms</th><th>AO "
+      "ms</th><th>ns / sample</th><th>RMSE vs hbao truth</th><th>RMSE vs cosine truth</th><th>largest budget "
+      "term (RMS)</th></tr></thead>\n<tbody>\n";
+  const nlohmann::json comps = r.run.contains("comparisons") ? r.run["comparisons"] : nlohmann::json::object();
+  for (const auto& keyJ : r.run["method_order"]) {
+    if (!keyJ.is_string() || !ms.contains(keyJ.get<std::string>())) continue;
+    const std::string key = keyJ.get<std::string>();
+    const nlohmann::json& m = ms[key];
+    const nlohmann::json st = m.contains("settings") ? m["settings"] : nlohmann::json::object();
+    const std::string sampling = st.contains("samples") ? fmt::format("{} samples", int(Num(st, "samples")))
+                                                        : fmt::format("{}&#215;{}{}", int(Num(st, "directions")),
+                                                                      int(Num(st, "steps")), key == "hbao" ? "" : " slices");
+    auto rmse = [&](const char* def) {
+      const std::string label = key + "-vs-reference_" + def;
+      return comps.contains(label) ? fmt::format("{:.4f}", Num(comps[label], "rmse")) : std::string("&#8212;");
+    };
+    std::string largest = "&#8212;";
+    for (const nlohmann::json& b : r.budgets) {
+      if (Str(b, "method") != key || !b.contains("regions") || !b["regions"].contains("all")) continue;
+      const nlohmann::json& all = b["regions"]["all"];
+      double best = -1.0;
+      for (const BudgetComponentInfo& c : BudgetComponents())
+        if (all.contains("components") && all["components"].contains(c.key) && Num(all["components"][c.key], "rmse") > best) {
+          best = Num(all["components"][c.key], "rmse");
+          largest = fmt::format("{} {:.4f}", c.name, best);
+        }
+    }
+    const nlohmann::json t = m.contains("timings") ? m["timings"] : nlohmann::json::object();
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                     XmlEscape(MethodLabel(key)), XmlEscape(Str(m, "matched_definition")), sampling,
+                     t.contains("total") ? Num(t["total"], "median_ms") : 0.0, t.contains("ao") ? Num(t["ao"], "median_ms") : 0.0,
+                     Num(m, "ns_per_sample"), rmse("hbao"), rmse("cosine"), XmlEscape(largest));
+  }
+  h += "</tbody>\n</table>\n<p class=\"note\">\"approximates\": the reference definition the method is an estimate "
+       "of, against which its budget is computed (SAO, an estimator rather than an integral of either, is budgeted "
+       "against hbao and shown against both). Times are medians of warm runs on this machine.</p>\n</section>\n";
+  return h;
+}
+
 // The time-versus-error chart of sweep.json (a sweep's, or aoval run's ladder and reference rounds).
 std::string SweepSection(const LoadedResults& r) {
   std::string h = "<section id=\"sweep\">\n<h2>Time versus error</h2>\n";
   const std::string svg = LogLogPlotSvg(SweepPlot(r.sweep));
   h += svg.empty() ? "<p class=\"note\">The sweep has no drawable points (time and error must be &gt; 0).</p>\n" : svg;
   if (Str(r.sweep, "metric") == "noise_aware_rmse")
-    h += "<p class=\"note\">Log-log, error to the truth: HBAO's noise-aware RMSE against the reference (the "
-         "reference's own noise taken out), one point per direction count at the run's steps; the reference's rounds "
-         "with their RMS standard error, which for an unbiased estimator is its RMS error to the truth (time includes "
-         "its BVH and primary rays).</p>\n";
+    h += fmt::format(
+        "<p class=\"note\">Log-log, error to the {} truth: each method's noise-aware RMSE against the reference (the "
+        "reference's own noise taken out), one point per direction (GTAO: slice, SAO: sample) count at the run's "
+        "steps; the reference's rounds with their RMS standard error, which for an unbiased estimator is its RMS error "
+        "to the truth (time includes its BVH and primary rays).</p>\n",
+        XmlEscape(Str(r.sweep, "definition").empty() ? std::string("hbao") : Str(r.sweep, "definition")));
   else
     h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction "
          "count. Reference: its samples-per-pixel ladder; the dashed horizontal line is the converged reference's own "
          "noise (RMS standard error), below which no error can be resolved.</p>\n";
+  if (r.sweep.contains("equal_time") && r.sweep["equal_time"].is_array() && !r.sweep["equal_time"].empty()) {
+    h += "<p><b>Equal time</b></p>\n<ul class=\"equal-time\">\n";
+    for (const auto& e : r.sweep["equal_time"])
+      if (e.is_object() && e.contains("text") && e["text"].is_string())
+        h += "<li>" + XmlEscape(e["text"].get<std::string>()) + "</li>\n";
+    h += "</ul>\n<p><b>Equal error</b> (the Pareto front)</p>\n";
+  }
   if (r.sweep.contains("equal_error") && r.sweep["equal_error"].is_array()) {
     h += "<ul>\n";
     for (const auto& e : r.sweep["equal_error"])
@@ -355,7 +442,10 @@ std::string HtmlReport(const LoadedResults& r) {
   }
 
   // What users come for first: why the method is wrong, and what accuracy costs in time.
-  if (r.budget.is_object()) h += BudgetSection(r);
+  if (r.run.is_object() && r.run.contains("methods") && r.run["methods"].is_object() && r.run["methods"].size() > 1 &&
+      r.run.contains("method_order"))
+    h += MethodsSection(r);
+  for (std::size_t i = 0; i < r.budgets.size(); ++i) h += BudgetSection(r, r.budgets[i], i == 0);
   if (r.sweep.is_object()) h += SweepSection(r);
 
   // At a glance: one row per comparison.
@@ -461,8 +551,16 @@ std::string MarkdownSummary(const LoadedResults& r) {
         if (m.regression) md += "- " + m.Describe() + "\n";
     if (reg) md += "\n";
   }
-  if (r.budget.is_object()) {
-    md += "### Error budget (RMS of each component, and the total's RMSE without it)\n\n" + BudgetMarkdown(r.budget) + "\n";
+  for (const nlohmann::json& b : r.budgets)
+    md += fmt::format("### Error budget{} (RMS of each component, and the total's RMSE without it)\n\n",
+                      r.budgets.size() > 1 ? " of " + MethodKeyLabel(Str(b, "method")) + " vs " + Str(b, "definition") : "") +
+          BudgetMarkdown(b) + "\n";
+  if (r.sweep.is_object() && r.sweep.contains("equal_time") && r.sweep["equal_time"].is_array() &&
+      !r.sweep["equal_time"].empty()) {
+    md += "### Equal time\n\n";
+    for (const auto& e : r.sweep["equal_time"])
+      if (e.is_object() && e.contains("text") && e["text"].is_string()) md += "- " + e["text"].get<std::string>() + "\n";
+    md += "\n";
   }
   for (const LoadedComparison& c : r.comparisons) {
     md += fmt::format(

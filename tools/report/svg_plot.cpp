@@ -12,6 +12,7 @@
 
 #include "ao/core/error.h"
 #include "ao/report/report.h"
+#include "ao/report/sweep.h"
 #include "xml_util.h"
 
 namespace ao::report {
@@ -423,24 +424,38 @@ PlotSpec SweepPlot(const nlohmann::json& sweep) {
     }
     if (!s.points.empty()) p.series.push_back(std::move(s));
   }
-  // HBAO: group by (steps, resolution, blur); order points by directions.
-  std::map<std::tuple<int, std::string, bool>, std::vector<const nlohmann::json*>> groups;
+  // The screen-space methods: one curve per (method, steps, thickness, resolution, blur), points
+  // ordered by directions (SAO: by samples; it has no steps).
+  using Key = std::tuple<int, std::string, int, double, std::string, bool>;
+  std::map<Key, std::vector<const nlohmann::json*>> groups;
+  auto methodRank = [](const std::string& m) { return m == "hbao" ? 0 : m == "gtao" ? 1 : m == "gtao-bitmask" ? 2 : 3; };
   if (sweep.contains("hbao") && sweep["hbao"].is_array()) {
     for (const nlohmann::json& pt : sweep["hbao"]) {
       if (!pt.is_object()) continue;
-      groups[{int(num(pt, "steps")), pt.value("resolution", std::string("full")), pt.value("blur", false)}].push_back(
-          &pt);
+      const std::string method = pt.value("method", std::string("hbao"));
+      const double thick = pt.contains("thickness") ? (pt["thickness"].is_number() ? num(pt, "thickness") : INFINITY) : 0.0;
+      groups[{methodRank(method), method, method == "sao" ? 0 : int(num(pt, "steps")), thick,
+              pt.value("resolution", std::string("full")), pt.value("blur", false)}]
+          .push_back(&pt);
     }
   }
   for (auto& [key, pts] : groups) {
+    const std::string& method = std::get<1>(key);
+    const bool sao = method == "sao";
     std::stable_sort(pts.begin(), pts.end(), [&](const nlohmann::json* a, const nlohmann::json* b) {
-      return num(*a, "directions") < num(*b, "directions");
+      return sao ? num(*a, "samples") < num(*b, "samples") : num(*a, "directions") < num(*b, "directions");
     });
     PlotSeries s;
-    s.name = fmt::format("HBAO {} steps, {}{}", std::get<0>(key), std::get<1>(key), std::get<2>(key) ? ", blur" : "");
+    const std::string tail = fmt::format("{}{}", std::get<4>(key), std::get<5>(key) ? ", blur" : "");
+    const double thick = std::get<3>(key);
+    const std::string thickText =
+        method == "gtao-bitmask" && thick != 0.0 ? (std::isfinite(thick) ? fmt::format(" t={:g}", thick) : " t=inf") : "";
+    s.name = sao ? fmt::format("SAO, {}", tail)
+                 : fmt::format("{} {} steps{}, {}", MethodLabel(method), std::get<2>(key), thickText, tail);
     for (const nlohmann::json* pt : pts) {
       s.points.emplace_back(num(*pt, "time_ms"), num(*pt, metric.c_str()));
-      s.pointLabels.push_back(fmt::format("{}d", int(num(*pt, "directions"))));
+      s.pointLabels.push_back(sao ? fmt::format("{}smp", int(num(*pt, "samples")))
+                                  : fmt::format("{}{}", int(num(*pt, "directions")), method == "hbao" ? "d" : "sl"));
     }
     p.series.push_back(std::move(s));
   }

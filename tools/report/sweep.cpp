@@ -111,6 +111,25 @@ std::string RerunCommand(const nlohmann::json& info, int k, const std::string& o
   return cmd;
 }
 
+std::string MethodLabel(const std::string& method) {
+  if (method == "gtao") return "GTAO";
+  if (method == "gtao-bitmask") return "GTAO bitmask";
+  if (method == "sao") return "SAO";
+  return "HBAO";
+}
+
+std::string SweepPointName(const nlohmann::json& p) {
+  const std::string method = p.value("method", std::string("hbao"));
+  const std::string tail = fmt::format("{}{}", p.value("resolution", std::string("full")), p.value("blur", false) ? " blur" : "");
+  if (method == "sao") return fmt::format("SAO {} samples {}", int(Num(p, "samples")), tail);
+  std::string thick;
+  if (method == "gtao-bitmask" && p.contains("thickness"))
+    thick = p["thickness"].is_number() && Num(p, "thickness") > 0 ? fmt::format(" thickness {:g}", Num(p, "thickness"))
+            : p["thickness"].is_string()                         ? " thickness inf"
+                                                                 : "";
+  return fmt::format("{} {}d x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")), thick, tail);
+}
+
 SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   OnlyKeys(j, {"scene", "resolution", "definition", "metric", "hbao", "reference", "timing", "description"}, path, "");
   SweepConfig c;
@@ -129,7 +148,21 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   if (c.metric != "rmse" && c.metric != "mae" && c.metric != "p99_abs" && c.metric != "noise_aware_mse")
     throw Error(fmt::format("{}: metric: must be rmse, mae, p99_abs or noise_aware_mse", path));
   const nlohmann::json h = j.contains("hbao") ? j["hbao"] : nlohmann::json::object();
-  OnlyKeys(h, {"directions", "steps", "resolution", "blur", "radius", "angle_bias_deg"}, path, "hbao");
+  OnlyKeys(h, {"directions", "steps", "resolution", "blur", "radius", "angle_bias_deg", "method", "thickness"}, path,
+           "hbao");
+  c.methods = List<std::string>(h, "method", path, "hbao", c.methods);
+  c.thickness = List<double>(h, "thickness", path, "hbao", {});
+  for (std::size_t i = 0; i < c.methods.size(); ++i) {
+    const std::string& v = c.methods[i];
+    if (v != "hbao" && v != "gtao" && v != "gtao-bitmask" && v != "sao")
+      throw Error(fmt::format("{}: hbao.method: \"{}\" is not hbao, gtao, gtao-bitmask or sao", path, v));
+    if (std::find(c.methods.begin(), c.methods.begin() + std::ptrdiff_t(i), v) != c.methods.begin() + std::ptrdiff_t(i))
+      throw Error(fmt::format("{}: hbao.method: \"{}\" is listed twice", path, v));
+  }
+  for (double v : c.thickness)
+    if (!(v > 0)) throw Error(fmt::format("{}: hbao.thickness: {} is not > 0", path, v));
+  if (!c.thickness.empty() && std::find(c.methods.begin(), c.methods.end(), "gtao-bitmask") == c.methods.end())
+    throw Error(fmt::format("{}: hbao.thickness: only method gtao-bitmask has a thickness; add it to hbao.method", path));
   c.directions = List<int>(h, "directions", path, "hbao", c.directions);
   c.steps = List<int>(h, "steps", path, "hbao", c.steps);
   c.hbaoResolution = List<std::string>(h, "resolution", path, "hbao", c.hbaoResolution);
@@ -148,6 +181,11 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
       throw Error(fmt::format("{}: hbao.radius: {} is not a finite value > 0", path, v));
   for (double v : c.angleBiasDeg)
     if (!(v >= 0 && v < 90)) throw Error(fmt::format("{}: hbao.angle_bias_deg: {} is outside [0, 90)", path, v));
+  if (std::any_of(c.methods.begin(), c.methods.end(), [](const std::string& v) { return v != "hbao"; }) &&
+      std::find(c.angleBiasDeg.begin(), c.angleBiasDeg.end(), 0.0) == c.angleBiasDeg.end())
+    throw Error(fmt::format("{}: hbao.angle_bias_deg: only HBAO has an angle bias and the other methods run at its 0 "
+                            "entry; add 0 to the list",
+                            path));
   const nlohmann::json r = j.contains("reference") ? j["reference"] : nlohmann::json::object();
   OnlyKeys(r, {"spp", "converged_spp", "seed"}, path, "reference");
   c.spp = List<std::int64_t>(r, "spp", path, "reference", c.spp);
@@ -185,16 +223,30 @@ std::vector<SweepPoint> EnumerateGrid(const SweepConfig& c) {
   const std::vector<double> radii = c.radius.empty() ? std::vector<double>{0.0} : c.radius;
   for (double r : radii)
     for (double b : c.angleBiasDeg)
-      for (const std::string& res : c.hbaoResolution)
-        for (bool blur : c.blur)
-          for (int s : c.steps)
-            for (int d : c.directions) {
-              SweepPoint p;
-              p.index = int(pts.size());
-              p.kind = "hbao";
-              p.radius = r, p.angleBiasDeg = b, p.resolution = res, p.blur = blur, p.steps = s, p.directions = d;
-              pts.push_back(p);
+      for (const std::string& method : c.methods) {
+        if (method != "hbao" && b != 0.0) continue;  // only HBAO has an angle bias
+        const std::vector<double> thick =
+            method == "gtao-bitmask" && !c.thickness.empty() ? c.thickness : std::vector<double>{0.0};
+        for (double t : thick)
+          for (const std::string& res : c.hbaoResolution)
+            for (bool blur : c.blur) {
+              std::set<int> saoSamples;  // SAO: each product directions x steps once
+              for (int s : c.steps)
+                for (int d : c.directions) {
+                  SweepPoint p;
+                  p.kind = "hbao";
+                  p.method = method;
+                  p.radius = r, p.angleBiasDeg = b, p.resolution = res, p.blur = blur, p.steps = s, p.directions = d;
+                  p.thickness = t;
+                  if (method == "sao") {
+                    p.samples = std::min(1024, d * s);
+                    if (!saoSamples.insert(p.samples).second) continue;
+                  }
+                  p.index = int(pts.size());
+                  pts.push_back(p);
+                }
             }
+      }
   for (double r : radii)
     for (double b : c.angleBiasDeg)
       for (std::int64_t spp : c.spp) {
@@ -227,8 +279,17 @@ std::pair<int, int> ParseShard(const std::string& text) {
 nlohmann::json PointJson(const SweepPoint& p) {
   nlohmann::json j = {{"index", p.index}, {"kind", p.kind}, {"radius", p.radius}, {"angle_bias_deg", p.angleBiasDeg}};
   if (p.kind == "hbao") {
-    j["directions"] = p.directions;
-    j["steps"] = p.steps;
+    j["method"] = p.method;
+    if (p.method == "sao") {
+      j["samples"] = p.samples;
+    } else {
+      j["directions"] = p.directions;
+      j["steps"] = p.steps;
+    }
+    if (p.method == "gtao-bitmask") {
+      if (std::isfinite(p.thickness)) j["thickness"] = p.thickness;
+      else j["thickness"] = "inf";
+    }
     j["resolution"] = p.resolution;
     j["blur"] = p.blur;
   } else {
@@ -260,11 +321,16 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
   // combination is at most as slow and at most as wrong, and strictly better in one.
   nlohmann::json pareto = nlohmann::json::array();
   std::vector<const nlohmann::json*> front;
+  // The truth a point is measured against: the reference of its radius, and of its angle bias
+  // under the hbao definition (the cosine truth has no bias, so every method shares it).
+  auto sameTruth = [&](const nlohmann::json& a, const nlohmann::json& b) {
+    return Num(a, "radius") == Num(b, "radius") &&
+           (c.definition != "hbao" || Num(a, "angle_bias_deg") == Num(b, "angle_bias_deg"));
+  };
   for (const nlohmann::json& a : hbao) {
     bool dominated = false;
     for (const nlohmann::json& b : hbao) {
-      if (&a == &b || Num(a, "radius") != Num(b, "radius") || Num(a, "angle_bias_deg") != Num(b, "angle_bias_deg"))
-        continue;
+      if (&a == &b || !sameTruth(a, b)) continue;
       const double ta = Num(a, "time_ms"), tb = Num(b, "time_ms"), ea = Num(a, m.c_str()), eb = Num(b, m.c_str());
       if (tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
     }
@@ -281,13 +347,11 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
   for (const nlohmann::json* p : front) {
     std::vector<const nlohmann::json*> ladder;
     for (const nlohmann::json& r : ref)
-      if (Num(r, "radius") == Num(*p, "radius") && Num(r, "angle_bias_deg") == Num(*p, "angle_bias_deg"))
-        ladder.push_back(&r);
+      if (sameTruth(r, *p)) ladder.push_back(&r);
     std::stable_sort(ladder.begin(), ladder.end(),
                      [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "spp") < Num(*b, "spp"); });
     const double e = Num(*p, m.c_str()), t = Num(*p, "time_ms");
-    const std::string who = fmt::format("HBAO {}d x {}s {}{}", int(Num(*p, "directions")), int(Num(*p, "steps")),
-                                        (*p)["resolution"].get<std::string>(), (*p)["blur"].get<bool>() ? " blur" : "");
+    const std::string who = SweepPointName(*p);
     nlohmann::json entry = {{"hbao_index", (*p)["index"]}, {"error", e}, {"hbao_time_ms", t}};
     std::string text;
     if (ladder.empty() || !(e > 0)) continue;
@@ -321,6 +385,83 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
     equal.push_back(entry);
   }
 
+  // Equal time, when several methods ran: at a few time budgets, each method's lowest error among
+  // its points within the budget, and the ray tracer's time for the best of them.
+  nlohmann::json equalTime = nlohmann::json::array();
+  std::vector<std::string> methodsSeen;
+  for (const nlohmann::json& p : hbao) {
+    const std::string mth = p.value("method", std::string("hbao"));
+    if (std::find(methodsSeen.begin(), methodsSeen.end(), mth) == methodsSeen.end()) methodsSeen.push_back(mth);
+  }
+  if (methodsSeen.size() > 1 && !hbao.empty()) {
+    const nlohmann::json& anchor = hbao.front();  // the first truth's group
+    double slowestFirst = 0.0, slowest = 0.0;  // the time by which every method has a point
+    for (const std::string& mth : methodsSeen) {
+      double fastest = INFINITY;
+      for (const nlohmann::json& p : hbao)
+        if (sameTruth(p, anchor) && p.value("method", std::string("hbao")) == mth) fastest = std::min(fastest, Num(p, "time_ms"));
+      slowestFirst = std::max(slowestFirst, fastest);
+    }
+    for (const nlohmann::json& p : hbao)
+      if (sameTruth(p, anchor)) slowest = std::max(slowest, Num(p, "time_ms"));
+    std::vector<double> budgets;
+    for (double decade = 0.1; decade < 1e6; decade *= 10)
+      for (double f : {1.0, 2.0, 5.0})
+        if (f * decade >= slowestFirst && f * decade <= slowest * 1.0001) budgets.push_back(f * decade);
+    if (budgets.size() > 4) budgets.erase(budgets.begin() + 4, budgets.end());
+    if (budgets.empty() && std::isfinite(slowestFirst) && slowestFirst > 0) budgets.push_back(slowestFirst);
+    std::vector<const nlohmann::json*> ladder;
+    for (const nlohmann::json& r : ref)
+      if (sameTruth(r, anchor)) ladder.push_back(&r);
+    std::stable_sort(ladder.begin(), ladder.end(),
+                     [](const nlohmann::json* a, const nlohmann::json* b) { return Num(*a, "spp") < Num(*b, "spp"); });
+    for (double budget : budgets) {
+      nlohmann::json entry = {{"time_ms", budget}, {"methods", nlohmann::json::object()}};
+      std::string text = fmt::format("At {:g} ms", budget);
+      double best = INFINITY;
+      bool firstMethod = true;
+      for (const std::string& mth : methodsSeen) {
+        const nlohmann::json* pick = nullptr;
+        for (const nlohmann::json& p : hbao)
+          if (sameTruth(p, anchor) && p.value("method", std::string("hbao")) == mth && Num(p, "time_ms") <= budget &&
+              (!pick || Num(p, m.c_str()) < Num(*pick, m.c_str())))
+            pick = &p;
+        if (!pick) continue;
+        const double e = Num(*pick, m.c_str());
+        best = std::min(best, e);
+        entry["methods"][mth] = {{"index", (*pick)["index"]}, {"error", e}, {"time_ms", Num(*pick, "time_ms")}};
+        text += fmt::format("{} {} reaches {} {:.4f} ({})", firstMethod ? ":" : ",", MethodLabel(mth), m, e,
+                            SweepPointName(*pick));
+        firstMethod = false;
+      }
+      if (firstMethod) continue;
+      // The ray tracer's time for the best of them, log-log interpolated along its ladder.
+      if (!ladder.empty() && best > 0) {
+        if (best >= Num(*ladder.front(), m.c_str())) {
+          text += fmt::format("; the ray tracer's cheapest ladder point ({:.3g} ms) is already as accurate",
+                              Num(*ladder.front(), "time_ms"));
+          entry["reference_time_ms_at_most"] = Num(*ladder.front(), "time_ms");
+        } else if (best < Num(*ladder.back(), m.c_str())) {
+          text += fmt::format("; the ray tracer needs more than {:.3g} ms for the best of them", Num(*ladder.back(), "time_ms"));
+          entry["reference_time_ms_at_least"] = Num(*ladder.back(), "time_ms");
+        } else {
+          for (std::size_t i = 0; i + 1 < ladder.size(); ++i) {
+            const double e0 = Num(*ladder[i], m.c_str()), e1 = Num(*ladder[i + 1], m.c_str());
+            const double t0 = Num(*ladder[i], "time_ms"), t1 = Num(*ladder[i + 1], "time_ms");
+            if (!(best <= e0 && best >= e1) || !(e0 > 0 && e1 > 0 && t0 > 0 && t1 > 0)) continue;
+            const double f = e0 == e1 ? 0.0 : (std::log(best) - std::log(e0)) / (std::log(e1) - std::log(e0));
+            const double tr = std::exp(std::log(t0) + f * (std::log(t1) - std::log(t0)));
+            entry["reference_time_ms"] = tr;
+            text += fmt::format("; the ray tracer needs {:.3g} ms for the best of them", tr);
+            break;
+          }
+        }
+      }
+      entry["text"] = text;
+      equalTime.push_back(entry);
+    }
+  }
+
   // The run-record header (tool, version, build type) is the same for every shard of one build.
   nlohmann::json out = NewRunRecord("sweep");
   out.update({{"config", c.source},
@@ -332,6 +473,7 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
               {"reference", ref},
               {"pareto_hbao", pareto},
               {"equal_error", equal},
+              {"equal_time", equalTime},
               {"noise_floors", noiseFloors.is_object() ? noiseFloors : nlohmann::json::object()}});
   if (noiseFloors.is_object() && !noiseFloors.empty()) out["reference_noise_floor"] = noiseFloors.begin().value();
   if (!origin.version.empty()) out["version"] = origin.version;

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -52,6 +53,22 @@ struct HbaoSpec {
   std::optional<std::string> offscreen;     // "clamp" | "unoccluded"
 };
 
+// "gtao", "gtao_bitmask" and "sao" sections: the screen-space methods beside HBAO (ao/hbao/hbao.h,
+// SsaoMethod). The shared pipeline keys (`common`: resolution, blur_radius, blur_sharpness,
+// max_radius_px, normals, tangent, pattern, offscreen; directions and steps for GTAO) default to
+// the hbao section's, so every method runs HBAO's pattern, resolution and blur unless told
+// otherwise; `radius` defaults to ao.radius (the cosine truth's), and tangent to "normal".
+// angle_bias_deg and falloff are refused: only HBAO has them.
+struct MethodSpec {
+  HbaoSpec common;
+  std::optional<double> thickness;    // gtao_bitmask: world units, > 0 or "inf"
+  std::optional<int> sectors;         // gtao_bitmask: [1, 32]
+  std::optional<int> samples;         // sao: [1, 1024]
+  std::optional<double> spiralTurns;  // sao: (0, 1024]
+  std::optional<double> bias;         // sao: [0, 1)
+  std::optional<double> intensity;    // sao: [0, 100]
+};
+
 enum class Tristate { kAuto, kOn, kOff };
 
 // "effects" section.
@@ -81,6 +98,10 @@ struct Manifest {
   AoSpec ao;
   ReferenceSpec reference;
   HbaoSpec hbao;
+  // "methods": the screen-space methods `aoval run` runs, in order ("hbao", "gtao", "gtao-bitmask",
+  // "sao"; each at most once); empty = HBAO alone.
+  std::vector<std::string> methods;
+  MethodSpec gtao, gtaoBitmask, sao;
   EffectsSpec effects;
 };
 

@@ -73,7 +73,10 @@ struct LoadedResults {
   std::vector<LoadedComparison> comparisons;  // sorted by relFolder
   nlohmann::json run;                         // run.json or null
   nlohmann::json sweep;                       // sweep.json or null
-  nlohmann::json budget;                      // budget/budget.json or null
+  nlohmann::json budget;                      // budget/budget.json or null (the first method's)
+  // Every budget: budget/budget.json first, then budget/<method>/budget.json in run.json's
+  // method order (aoval run with several methods); each with "folder", its path relative to DIR.
+  std::vector<nlohmann::json> budgets;
   std::vector<std::string> credits;           // model credit lines to print
   std::vector<CheckResult> checks;            // filled when a baseline was applied
   std::string baselinePath;

@@ -8,13 +8,20 @@
 //     "definition": "hbao",                 reference definition: "hbao" (default) | "cosine"
 //     "metric": "rmse",                     error axis of the curves: rmse | mae | p99_abs | noise_aware_mse
 //     "hbao": { "directions": [4, 8], "steps": [4, 8], "resolution": ["half", "full"],
-//               "blur": [true, false], "radius": [1.0], "angle_bias_deg": [0] },
-//                                           radius optional (default: the scene's AO radius)
+//               "blur": [true, false], "radius": [1.0], "angle_bias_deg": [0],
+//               "method": ["hbao", "gtao", "gtao-bitmask", "sao"], "thickness": [0.1, 1.0] },
+//                                           radius optional (default: the scene's AO radius);
+//                                           method: the screen-space methods (default hbao); GTAO
+//                                           takes the directions as slices, SAO directions x steps
+//                                           spiral samples (each product once); thickness: the
+//                                           bitmask variant's axis (default: its own); only HBAO
+//                                           has an angle bias, so the others run at the 0 entry
 //     "reference": { "spp": [8, 32, 128], "converged_spp": 2048, "seed": 1 },
 //     "timing": { "warmup": 1, "repeats": 5, "reference_repeats": 1 } }
 //
-// Grid: HBAO points first, in nested order radius, angle bias, resolution, blur, steps, directions
-// (directions fastest), then the reference ladder per (radius, angle bias), spp fastest. Point i
+// Grid: screen-space points first, in nested order radius, angle bias, method, thickness
+// (gtao-bitmask), resolution, blur, steps, directions (directions fastest), then the reference
+// ladder per (radius, angle bias), spp fastest. Point i
 // belongs to shard i mod N (`--shard k/N` runs the points with i mod N == k).
 #pragma once
 
@@ -37,6 +44,8 @@ struct SweepConfig {
   std::vector<bool> blur{true};
   std::vector<double> radius;  // empty: the scene's default
   std::vector<double> angleBiasDeg{0.0};
+  std::vector<std::string> methods{"hbao"};  // hbao.method: hbao, gtao, gtao-bitmask, sao
+  std::vector<double> thickness;             // hbao.thickness (gtao-bitmask); empty: its default
   std::vector<std::int64_t> spp{16, 64, 256};
   std::int64_t convergedSpp = 2048;
   std::uint64_t seed = 1;
@@ -55,6 +64,9 @@ struct SweepPoint {
   std::string resolution;         // hbao: "full" | "half"
   bool blur = false;              // hbao
   std::int64_t spp = 0;           // reference
+  std::string method = "hbao";    // hbao kind: the screen-space method (ao/hbao/hbao.h SsaoMethod names)
+  int samples = 0;                // method "sao": spiral samples (directions and steps unused)
+  double thickness = 0;           // method "gtao-bitmask": thickness, world units (0: the default)
 };
 std::vector<SweepPoint> EnumerateGrid(const SweepConfig& config);
 
@@ -66,6 +78,10 @@ std::pair<int, int> ParseShard(const std::string& text);
 
 // The point's parameters as JSON (the keys of a sweep.json entry except results and times).
 nlohmann::json PointJson(const SweepPoint& p);
+// "HBAO", "GTAO", "GTAO bitmask", "SAO" for a method key of sweep.json.
+std::string MethodLabel(const std::string& method);
+// A screen-space point of sweep.json in words: "HBAO 6d x 6s half blur", "SAO 16 samples full".
+std::string SweepPointName(const nlohmann::json& point);
 
 // FNV-1a, 64 bit (Fowler, Noll and Vo; draft-eastlake-fnv-17, section 2), over `size` bytes,
 // continuing from `hash`. Not cryptographic: it tells runs apart, it does not authenticate them.
