@@ -4,6 +4,7 @@ ao_add_gtest(hbao_test KIND unit SOURCES hbao_test.cpp LIBS ao_hbao)
 target_include_directories(hbao_test PRIVATE ${PROJECT_SOURCE_DIR}/hbao_cpu)
 ao_add_gtest(hbao_simd_test KIND simd SOURCES hbao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
 ao_add_gtest(hbao_determinism_test KIND determinism SOURCES hbao_determinism_test.cpp LIBS ao_hbao)
+ao_add_gtest(hbao_numbers_test KIND statistical SOURCES hbao_numbers_test.cpp LIBS ao_hbao ao_reference)
 ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp LIBS ao_hbao)
 # aoval hbao in-process (tools/aoval/cli.h).
 ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core ao_cli_test_support)

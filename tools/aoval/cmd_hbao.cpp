@@ -78,7 +78,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto* oNormals = sub->add_option("--normals", a->normals, "gbuffer | reconstruct (for --tangent normal; default gbuffer)");
   auto* oTangent = sub->add_option("--tangent", a->tangent, "gradient | normal (default gradient)");
   auto* oPattern = sub->add_option("--pattern", a->pattern, "Rotation/jitter pattern: none | NxN (default 4x4)");
-  auto* oOff = sub->add_option("--offscreen", a->offscreen, "clamp | unoccluded (default clamp)");
+  auto* oOff = sub->add_option("--offscreen", a->offscreen, "unoccluded | clamp (default unoccluded: never invents occlusion)");
   sub->add_option("--simd", a->simd, "auto | scalar | sse4 | avx2 | avx3 (default auto)");
   sub->add_option("--implementation", a->implementation, "simd | scalar-twin (the plain C++ twin; default simd)");
   sub->add_option("--seed", a->seed, "Seed of the rotation/jitter pattern (default 1)");

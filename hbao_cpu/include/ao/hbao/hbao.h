@@ -78,8 +78,13 @@ struct HbaoSettings {
   HbaoTangent tangent = HbaoTangent::kGradient;  // T from the depth gradient (the original) or from n
   int patternSize = 4;    // N of the NxN tiled rotation/jitter pattern, [0, 64]; 0 = none (tests)
   std::uint64_t patternSeed = 1;  // seed of the pattern hash; any value
-  HbaoOffscreen offscreen = HbaoOffscreen::kClamp;  // clamp to the edge (relies on the bias) or
-                                                    // count off-screen samples as unoccluded
+  // Samples beyond the image: kUnoccluded (the default) counts them as open, which never invents
+  // occlusion (the error budget's off-screen term measures what it misses); kClamp reads the edge
+  // texel, as the original's texture clamp: it extends surfaces that continue beyond the edge,
+  // but on a floor receding past the top edge it darkens the rows there by up to 0.33 at 0 deg
+  // of bias (0.10 at 30 deg; tests/hbao/hbao_numbers_test.cpp). On Sponza 640x480 the two differ
+  // by 0.0014 border RMSE at 30 deg (clamp 0.0536, unoccluded 0.0550).
+  HbaoOffscreen offscreen = HbaoOffscreen::kUnoccluded;
   HbaoImplementation implementation = HbaoImplementation::kSimd;  // kScalarTwin: plain C++ twin
   SsaoMethod method = SsaoMethod::kHbao;  // the kernel between the shared stages (SsaoMethod)
   GtaoSettings gtao;                      // read by kGtao and kGtaoBitmask only
