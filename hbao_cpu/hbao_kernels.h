@@ -219,7 +219,13 @@ struct GtaoParams {
 // [0, 2 pi) per pattern entry), and jitter the radial offset u in (0, 1]: sample i lies at
 // (i + u) / N of the projected radius radiusPx (capped at maxRadiusPx) from the pixel, snapped to
 // the nearest texel centre. radius2 and invRadius2 are R's (R finite: Validate); `steps`, cosBias,
-// sinBias and falloff are unused. rowSteps[y] receives the samples taken on the row.
+// sinBias and falloff are unused. rowSteps[y] receives the samples taken on the row (N per
+// working pixel, including samples that land on sky, off-screen or on the pixel itself).
+// The bias is floored per pixel at kSaoGuardPerEpsilon x the HBAO epsilon (kSinEpsilonUlps, from
+// sinEpsilonBase/PerDepth and its clamp), 32u (D/F + 1) in [4e-6, 0.04]: on an exact plane, n.v^
+// is float noise of at most ~18u (D/F + 1) (sao_scalar.cpp), so an open plane gives exactly A = 1
+// for every bias; bias values above 0.04 (the default 0.1) are never changed by the floor.
+constexpr float kSaoGuardPerEpsilon = 4.0f;
 struct SaoParams {
   float bias = 0;            // subtracted from n.v^
   float intensityOverN = 0;  // intensity / N
