@@ -8,3 +8,6 @@ ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp L
 # aoval hbao in-process (tools/aoval/cli.h).
 ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core ao_cli_test_support)
 ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cpp LIBS ao_hbao ao_reference)
+# SAO-family estimator (SsaoMethod::kSao): unit (open plane, brute force, scaling laws), per-target
+# SIMD == twin (sao_simd_test), thread counts (sao_determinism_test).
+ao_add_gtest(sao_test KIND unit SOURCES sao_test.cpp LIBS ao_hbao)
