@@ -11,3 +11,5 @@ ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cp
 # SAO-family estimator (SsaoMethod::kSao): unit (open plane, brute force, scaling laws), per-target
 # SIMD == twin (sao_simd_test), thread counts (sao_determinism_test).
 ao_add_gtest(sao_test KIND unit SOURCES sao_test.cpp LIBS ao_hbao)
+ao_add_gtest(sao_simd_test KIND simd SOURCES sao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
+ao_add_gtest(sao_determinism_test KIND determinism SOURCES sao_determinism_test.cpp LIBS ao_hbao)
