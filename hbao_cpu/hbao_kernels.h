@@ -223,7 +223,7 @@ struct GtaoParams {
 // working pixel, including samples that land on sky, off-screen or on the pixel itself).
 // The bias is floored per pixel at kSaoGuardPerEpsilon x the HBAO epsilon (kSinEpsilonUlps, from
 // sinEpsilonBase/PerDepth and its clamp), 32u (D/F + 1) in [4e-6, 0.04]: on an exact plane, n.v^
-// is float noise of at most ~18u (D/F + 1) (sao_scalar.cpp), so an open plane gives exactly A = 1
+// is float noise of at most ~20u (D/F + 1) (sao_scalar.cpp), so an open plane gives exactly A = 1
 // for every bias; bias values above 0.04 (the default 0.1) are never changed by the floor.
 constexpr float kSaoGuardPerEpsilon = 4.0f;
 struct SaoParams {

@@ -27,14 +27,16 @@ std::ptrdiff_t RoundUp16(std::ptrdiff_t v) { return (v + 15) / 16 * 16; }
 //
 // Float noise on an exact plane (why the default bias 0.1 hides it, and the bias floor): the
 // stored depths carry a relative rounding u = 2^-24, which moves S and P along their rays by
-// u D |r| (D the pixel's depth, |r| <= 1.4 for a 60 deg 16:9 view); against |v| >= F (the pixel
-// footprint; every counted sample is >= 1 texel away) that tilts v^ out of the plane by
-// <= 2u |r| (D/F + 1). The gradient normal, from the same rounded depths, tilts by <= 4u |r| D/F;
-// the arithmetic adds ~10u (v is formed from offsets, never from absolute positions). Total
-// |n.v^| <= ~18u (D/F + 1), below the floor kSaoGuardPerEpsilon x 8u (D/F + 1) (hbao_kernels.h)
-// and far below 0.1 for any D/F < 9e4 (perspective: H / (2 tan(fov/2)) < 9e4 rows; orthographic:
-// a camera closer than 9e4 footprints to the surface). Beyond that the G-buffer's own depth
-// rounding is coarser than the bias, and no kernel can tell a plane from a bump.
+// u D |r| (D the pixel's depth, |r| = |(rx, ry, -1)| <= 1.6 for a 60 deg 16:9 view); against
+// |v| >= F (the pixel footprint; every counted sample is >= 1 texel away) that tilts v^ out of the
+// plane by <= 2u |r| (D/F + 1). The gradient normal, from the same rounded depths, tilts by
+// <= 4u |r| D/F; the arithmetic adds ~10u (v is formed from offsets, never from absolute
+// positions). Total |n.v^| <= (6 |r| + 10) u (D/F + 1), ~20u (D/F + 1) (measured: <= 3.8u on
+// tilted, grazing and orthographic planes), below the floor kSaoGuardPerEpsilon x 8u (D/F + 1) =
+// 32u (D/F + 1) (hbao_kernels.h) for |r| < 3.6, and below 0.1 for any D/F < 8e4 (perspective:
+// H / (2 tan(fov/2)) < 8e4 rows; orthographic: a camera closer than 8e4 footprints to the
+// surface). Beyond that the G-buffer's own depth rounding is coarser than the bias, and no kernel
+// can tell a plane from a bump.
 void SaoRowsScalar(const AoKernelArgs& a, const SaoParams& p, int y0, int y1) {
   const std::ptrdiff_t stride = a.stride;
   const int ns = a.directions;

@@ -77,7 +77,7 @@ test::Intersector PlaneWithSphere(glm::dvec3 target, double rho) {
   };
 }
 
-// On an exact plane n.v^ is float noise (<= ~18u (D/F + 1), sao_scalar.cpp), below the default
+// On an exact plane n.v^ is float noise (<= ~20u (D/F + 1), sao_scalar.cpp), below the default
 // bias 0.1 and below the kernel's bias floor 32u (D/F + 1), so A is exactly 1 for every bias,
 // both implementations, perspective (frontal, oblique, grazing down to 1 deg, 1600x1200) and
 // orthographic (oblique, and 60 units away: D/F = 2400), half and full resolution, the 4x4
