@@ -1,6 +1,6 @@
 // SAO-family estimator (hbao.h, SsaoMethod::kSao) unit tests: an open plane is exactly open, the
-// kernel equals an independent double-precision evaluation of the formula, O scales exactly with
-// the intensity and never grows with the bias.
+// kernel equals an independent double-precision evaluation of the formula and a crease's closed
+// form, O scales exactly with the intensity and never grows with the bias.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -268,6 +268,72 @@ TEST(SaoBruteForce, MatchesDoublePrecisionFormula) {
           std::printf("sao brute force %s: max |err| %.3g, max tolerance %.3g, max err/tol %.3f, %d pixels A < 0.95\n",
                       what.c_str(), maxErr, maxTol, maxRatio, occluded);
         EXPECT_GT(occluded, 30) << what << ": the scene must be occluded somewhere";
+      }
+    }
+  }
+}
+
+// --- closed form ----------------------------------------------------------------------------------
+
+// Crease of opening phi (edge on the world z axis, faces y = |x| tan(rise), rise = (pi - phi)/2),
+// orthographic view straight down its bisector at 0.02 world units per pixel, the edge on pixel
+// column 64. For P = (x_p, -x_p tan(rise), z) on face A and a sample S on the crease at
+// x_s: on face A n_A.v = 0 (no term); on face B
+//   n_A.v = sin(rise) (x_s - x_p) + cos(rise) tan(rise) (x_s + x_p) = 2 sin(rise) x_s,
+//   |v|^2 = (x_s - x_p)^2 + tan^2(rise) (x_s + x_p)^2 + (z_s - z_p)^2,
+// so the estimator is known exactly for the spiral's texels (pattern off: rotation 0, u = 1, the
+// texels chosen by the kernel's float rule as in BruteForce). The kernel rebuilds positions from
+// depth and its normal from the depth gradient (both neighbours of P lie on face A): tolerance as
+// in BruteForce, plus the gradient normal's tilt 4u |r| D/F (sao_scalar.cpp), taken twice.
+// Measured: |err| <= 4.2e-7 against bounds of 1.6e-5 .. 5.8e-5, at O = 0.012 .. 0.10.
+TEST(SaoCrease, ClosedFormForTheSpiralTexels) {
+  constexpr double kPx = 0.02;
+  for (double phi : {1.37, 2.03}) {  // 78.5 and 116.3 degrees, non-dyadic
+    Camera cam = Camera::LookAt({0.0, 3.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+    cam.projection = Projection::kOrthographic;
+    cam.width = 129;
+    cam.height = 129;
+    cam.orthoHeight = 129 * kPx;
+    const GBuffer g = test::MakeGBuffer(cam, test::Crease(phi));
+    HbaoSettings s = SaoSettingsFor(16);
+    s.resolution = HbaoResolution::kFull;
+    s.radiusWorld = 0.37;  // 18.5 pixels
+    s.patternSize = 0;
+    s.offscreen = HbaoOffscreen::kUnoccluded;
+    s.sao.spiralTurns = 3.1;
+    const double rise = 0.5 * (kPi - phi), tr = std::tan(rise);
+    for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {
+      s.implementation = impl;
+      const HbaoResult r = RunHbao(g, s);
+      for (int px : {63, 61, 57}) {  // 1, 3 and 7 pixels left of the edge
+        const int py = 64;
+        const double xp = (px - 64) * kPx, zp = (py - 64) * kPx;
+        const double depthP = 3.0 + xp * tr;  // the eye at y = 3, P at y = -x_p tan(rise)
+        const float radiusPx = std::min(float(s.radiusWorld * cam.height / cam.orthoHeight), float(s.maxRadiusPx));
+        const float stepPx = radiusPx / 16.0f;
+        double sum = 0.0, tol = 0.0;
+        const double dn = 16.0 * kU * (1.0 + 2.0 / std::cos(rise)) + 8.0 * kU * depthP / kPx;
+        for (int i = 0; i < 16; ++i) {
+          const double theta = 2.0 * kPi * s.sao.spiralTurns * (i + 0.5) / 16;
+          const float dc = float(std::cos(theta)), ds = float(std::sin(theta));
+          const float rr = (float(i) + 1.0f) * stepPx;
+          const int ox = int(std::floor(0.5f + rr * dc)), oy = int(std::floor(0.5f + rr * ds));
+          const double xs = (px + ox - 64) * kPx, zs = (py + oy - 64) * kPx;
+          if (!(xs > 0.0)) continue;  // face A (or the edge): n_A.v = 0
+          const double len2 = (xs - xp) * (xs - xp) + tr * tr * (xs + xp) * (xs + xp) + (zs - zp) * (zs - zp);
+          const double len = std::sqrt(len2);
+          sum += std::max(0.0, 2.0 * std::sin(rise) * xs / len - s.sao.bias) *
+                 std::max(0.0, 1.0 - len2 / (s.radiusWorld * s.radiusWorld));
+          const double dv = 8.0 * kU * (2.0 * std::sqrt(depthP * depthP + xp * xp) + 2.0 * len + len);
+          tol += 2.0 * dv / len + dn + 3.0 * dv / s.radiusWorld + 16.0 * kU;
+        }
+        const double want = 1.0 - sum / 16.0, bound = (tol + 16.0 * 16.0 * kU) / 16.0 + 4.0 * kU;
+        const double got = r.rawAccessibility(px, py);
+        EXPECT_NEAR(got, want, bound) << "phi " << phi << " pixel " << px;
+        EXPECT_LT(want, 0.99) << "the spiral must reach face B, or the check checks nothing";
+        if (std::getenv("AO_HBAO_VERBOSE"))
+          std::printf("sao crease phi %.2f px %d: kernel %.7f closed form %.7f err %.2g bound %.2g\n", phi, px, got,
+                      want, got - want, bound);
       }
     }
   }
