@@ -8,3 +8,9 @@ ao_add_gtest(hbao_convergence_test KIND unit SOURCES hbao_convergence_test.cpp L
 # aoval hbao in-process (tools/aoval/cli.h).
 ao_add_gtest(hbao_cli_test KIND unit SOURCES hbao_cli_test.cpp LIBS ao_core ao_cli_test_support)
 ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cpp LIBS ao_hbao ao_reference)
+# GTAO and its visibility bitmask (hbao_cpu/gtao_*.cpp): closed forms, per-target bit identity,
+# thread determinism and convergence to the Embree `cosine` reference.
+ao_add_gtest(gtao_test KIND unit SOURCES gtao_test.cpp LIBS ao_hbao)
+ao_add_gtest(gtao_simd_test KIND simd SOURCES gtao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
+ao_add_gtest(gtao_determinism_test KIND determinism SOURCES gtao_determinism_test.cpp LIBS ao_hbao)
+ao_add_gtest(gtao_reference_test KIND statistical SOURCES gtao_reference_test.cpp LIBS ao_hbao ao_reference)

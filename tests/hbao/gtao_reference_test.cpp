@@ -1,0 +1,105 @@
+// GTAO against the Embree reference's `cosine` AO on builtin:heightfield (DESIGN.md §1, §5): seen
+// orthographically along the height field's axis, every slice's visibility within R is one interval
+// around V bounded by the horizons within R (a ray below a horizon hits the profile at distance
+// <= |S - P| <= R, one above it cannot hit within R), so GTAO's slice integral is exact and
+// GTAO must converge to the cosine-weighted reference as slices and steps grow.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <utility>
+
+#include "ao/core/builtin.h"
+#include "ao/hbao/hbao.h"
+#include "ao/reference/gbuffer_render.h"
+#include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+
+namespace ao {
+namespace {
+
+TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
+  // The terrain spans [-2, 2]^2 and the camera frames exactly that square: nothing off-screen,
+  // so GTAO runs with the `unoccluded` policy (nothing beyond the edge). Amplitude 0.83 (the
+  // builtin's 0.37 leaves the cosine-weighted A at 0.97: too open to test anything).
+  const BuiltinScene b = MakeBuiltin("heightfield", {{"size", 2.0}, {"grid", 96.0}, {"amplitude", 0.83}});
+  Camera cam = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+  cam.projection = Projection::kOrthographic;
+  cam.orthoHeight = 4.0;
+  cam.width = 96;
+  cam.height = 96;
+  const RayScene rays(b.scene, EffectsSpec{}, ViewFrameCentre(b.scene, cam));
+  PrimaryHits hits;
+  const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
+
+  ReferenceSettings rs;
+  rs.definition.weighting = Weighting::kCosine;
+  rs.definition.radiusWorld = 1.0;
+  rs.definition.falloff = Falloff{};
+  rs.definition.angleBiasRad = 0.0;
+  // Per-pixel standard error <= 0.003: reference noise adds at most ~0.8 * 0.003 = 0.0024 to the
+  // mean |dA| below (E|N(0, s)| = 0.8 s).
+  rs.stderrTarget = 0.003;
+  rs.spp = 1 << 16;
+  rs.seed = 1;
+  const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
+
+  // R = 1 is 24 pixels here and GTAO takes at most floor(24) steps per side (hbao.h).
+  // Tolerance of the converged run: the reference's noise, 0.8 x its mean standard error (E|N(0,
+  // s)| = 0.8 s), plus GTAO's screen-space discretisation that more slices and steps cannot
+  // remove: the one-sided-difference normal of the depth and the first step of at least one pixel
+  // (the profile between P and its neighbour is never sampled), both O(pixel / R). Measured: the
+  // mean signed error (GTAO too open) is 0.0106 at 48 px (R = 12 px) and 0.0049 at 96 px, i.e.
+  // ~0.12 px / R, so 0.006 at R = 24 px leaves room for the noise of other seeds. The bitmask
+  // (thickness inf: the horizon method up to its sectors) adds its quantisation: each end of a
+  // slice's occluded arc rounds to a sector centre, an error uniform in [-0.5, 0.5] / N (standard
+  // deviation 0.29 / N); two ends per slice averaged over 64 slices: 0.29 / N sqrt(2) / 8 =
+  // 0.051 / N, two standard deviations 0.1 / N.
+  double previous = 1e9;
+  for (SsaoMethod method : {SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask}) {
+    previous = 1e9;
+    for (auto [nd, ns] : {std::pair{2, 2}, std::pair{6, 4}, std::pair{32, 12}, std::pair{64, 24}}) {
+      HbaoSettings s;
+      s.method = method;
+      s.directions = nd;
+      s.steps = ns;
+      s.radiusWorld = 1.0;
+      s.maxRadiusPx = 4096;
+      s.falloff = Falloff{};
+      s.patternSize = 0;
+      s.offscreen = HbaoOffscreen::kUnoccluded;
+      s.resolution = HbaoResolution::kFull;
+      s.blurRadius = 0;
+      s.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
+      const HbaoResult r = RunHbao(g, s);
+      double sumAbs = 0.0, meanRef = 0.0;
+      int n = 0;
+      for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+          if (g.IsSky(x, y)) continue;
+          sumAbs += std::abs(double(r.rawAccessibility(x, y)) - ref.image.accessibility(x, y));
+          meanRef += ref.image.accessibility(x, y);
+          ++n;
+        }
+      ASSERT_GT(n, cam.width * cam.height / 2);
+      const double meanAbs = sumAbs / n;
+      meanRef /= n;
+      if (std::getenv("AO_HBAO_VERBOSE"))
+        std::printf("gtao reference heightfield %s %2d x %2d: mean |dA| %.5f (mean reference A %.4f, mean stderr %.4f)\n",
+                    Name(method), nd, ns, meanAbs, meanRef, ref.stats.meanStderr);
+      EXPECT_LT(meanRef, 0.97) << "the terrain must be occluded enough for the test to mean something";
+      EXPECT_LT(meanAbs, previous) << Name(method) << " " << nd << " x " << ns;
+      previous = meanAbs;
+      if (nd == 64) {
+        const double quantisation = method == SsaoMethod::kGtaoBitmask ? 0.1 / s.gtao.sectors : 0.0;
+        EXPECT_LE(meanAbs, 0.8 * ref.stats.meanStderr + 0.006 + quantisation)
+            << Name(method) << ": 64 slices x 24 steps must converge";
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ao

@@ -1,0 +1,138 @@
+// GTAO and its visibility bitmask on every compiled and supported Highway target against the
+// scalar twin (gtao_scalar.cpp): the kernels are declared exact, so raw and blurred AO must be
+// bit-identical, on scenes with sky holes of every kind, depth edges, every row remainder and
+// 1-pixel images, perspective and orthographic.
+#include <hwy/highway.h>
+#include <hwy/tests/hwy_gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "ao/hbao/hbao.h"
+#include "hbao_scenes.h"
+
+namespace ao {
+namespace {
+
+// A floor, a wall and a floating quad (depth discontinuities, sky, border); hbao_simd_test's scene.
+GBuffer Scene(int w, int h, bool ortho) {
+  Camera cam = Camera::LookAt({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, {0.0, 1.0, 0.0});
+  cam.width = w;
+  cam.height = h;
+  if (ortho) {
+    cam.projection = Projection::kOrthographic;
+    cam.orthoHeight = 3.7;
+  }
+  auto scene = [](const Ray& r) -> std::optional<test::AnalyticHit> {
+    std::optional<test::AnalyticHit> best;
+    auto consider = [&](std::optional<test::AnalyticHit> hit, auto inside) {
+      if (!hit) return;
+      const glm::dvec3 p = r.origin + hit->t * r.direction;
+      if (inside(p) && (!best || hit->t < best->t)) best = hit;
+    };
+    consider(test::HitPlane(r, {0, 0, 1}, -3.0, 0), [](glm::dvec3 p) { return p.y < 1.3 && p.x < 2.1; });
+    consider(test::HitPlane(r, {0, 1, 0}, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
+    consider(test::HitPlane(r, glm::normalize(glm::dvec3(0.2, 0.1, 1)), 0.7, 2),
+             [](glm::dvec3 p) { return std::abs(p.x + 0.4) < 0.6 && p.y > -0.7 && p.y < 0.5; });
+    return best;
+  };
+  return test::MakeGBuffer(cam, scene);
+}
+
+// Scene() plus sky holes of every kind RunHbao's rule knows: id -1, depth 0, +Inf and NaN.
+GBuffer Holed(int w, int h, bool ortho) {
+  GBuffer g = Scene(w, h, ortho);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int k = (x * 7 + y * 3) % 23;
+      if (k == 5) g.id(x, y) = -1;
+      if (k == 11) g.depth(x, y) = 0.0f;
+      if (k == 17) g.depth(x, y) = std::numeric_limits<float>::infinity();
+      if (k == 19) g.depth(x, y) = std::numeric_limits<float>::quiet_NaN();
+    }
+  return g;
+}
+
+void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
+  ASSERT_TRUE(a.SameSize(b)) << what;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
+          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
+}
+
+class GtaoSimdTest : public hwy::TestWithParamTarget {};
+HWY_TARGET_INSTANTIATE_TEST_SUITE_P(GtaoSimdTest);
+
+TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
+  // Widths 1, 7, 17, 33 and 50 leave every remainder class for 4-, 8- and 16-lane vectors.
+  const int sizes[][2] = {{1, 1}, {7, 5}, {17, 9}, {33, 12}, {50, 31}};
+  const double thicknesses[] = {0.13, 0.71, std::numeric_limits<double>::infinity()};
+  const int sectors[] = {32, 7, 1, 13};
+  int variant = 0, occluded = 0;
+  for (auto [w, h] : sizes) {
+    for (int kind = 0; kind < 4; ++kind) {
+      const bool ortho = kind % 2 == 1, holes = kind >= 2;
+      const GBuffer g = holes ? Holed(w, h, ortho) : Scene(w, h, ortho);
+      for (int v = 0; v < 4; ++v, ++variant) {
+        HbaoSettings s;
+        s.method = v % 2 ? SsaoMethod::kGtaoBitmask : SsaoMethod::kGtao;
+        s.directions = 2 + variant % 5;
+        s.steps = 2 + variant % 7;
+        s.radiusWorld = (variant % 3 == 0) ? std::numeric_limits<double>::infinity() : 0.83;
+        s.maxRadiusPx = 9.0 + variant % 11;
+        s.falloff = Falloff{};
+        s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
+        s.tangent = v >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
+        s.normals = variant % 4 == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
+        s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
+        s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+        s.blurRadius = variant % 5;
+        s.gtao.thicknessWorld = thicknesses[variant % 3];
+        s.gtao.sectors = sectors[(variant / 2) % 4];
+        const HbaoResult simd = RunHbao(g, s);
+        s.implementation = HbaoImplementation::kScalarTwin;
+        const HbaoResult twin = RunHbao(g, s);
+        const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
+                                 (holes ? " holes" : "") + " variant " + std::to_string(variant) + " " +
+                                 Name(s.method);
+        EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
+        EXPECT_EQ(simd.samples, twin.samples) << what;
+        ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
+        ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
+        for (float a : simd.rawAccessibility.data) {
+          ASSERT_TRUE(std::isfinite(a) && a >= 0.0f && a <= 1.0f) << what;
+          occluded += a < 0.95f ? 1 : 0;
+        }
+      }
+    }
+  }
+  EXPECT_GT(occluded, 500) << "the scenes must be occluded, or the comparison compares nothing";
+}
+
+// samples = 2 x slices x steps of every working pixel (hbao.h), the same on every target.
+TEST_P(GtaoSimdTest, CountsTwoSidesPerSlice) {
+  Camera cam = Camera::LookAt({0.1, 10.0, 0.2}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
+  cam.projection = Projection::kOrthographic;
+  cam.orthoHeight = 3.3;
+  cam.width = 37;
+  cam.height = 29;
+  const GBuffer g = test::MakeGBuffer(cam, [](const Ray& r) { return test::HitPlane(r, {0, 1, 0}, 0.0, 0); });
+  for (SsaoMethod m : {SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask}) {
+    HbaoSettings s;
+    s.method = m;
+    s.falloff = Falloff{};
+    s.directions = 5;
+    s.steps = 7;
+    s.radiusWorld = 1.0;  // 8.8 px: 7 steps each
+    s.resolution = HbaoResolution::kFull;
+    const HbaoResult r = RunHbao(g, s);
+    EXPECT_EQ(r.samples, std::int64_t(2) * 5 * 7 * 37 * 29) << Name(m);
+  }
+}
+
+}  // namespace
+}  // namespace ao
