@@ -151,8 +151,11 @@ void GtaoRowsScalar(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) 
             // cos h - cos q + c_lim over one division.
             const float cf = (hv * lenQ - qv * lenH) / (lenH * lenQ) + cLim;
             const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && cf > threshold;
+            // The transport can carry c past 1 (a sample near V whose texel's tangent point lies
+            // well below the slice's limit): the arc ends at V then.
+            const float cFront = MinF(cf, 1.0f);
             if (!g.bitmask) {
-              if (valid && cf > cm) cm = cf;
+              if (valid && cFront > cm) cm = cFront;
               continue;
             }
             if (!valid) continue;
@@ -169,7 +172,6 @@ void GtaoRowsScalar(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) 
             const float lenB = std::sqrt(MaxF(bx * bx + by * by + bz * bz, kMinLength2));
             const float bv = bx * vx + by * vy + bz * vz;
             const float cb = (bv * lenQ - qv * lenB) / (lenB * lenQ) + cLim;
-            const float cFront = MinF(cf, 1.0f);
             const float cBack = MinF(MaxF(cb, cLim), 1.0f);
             const float mFront = gtao::SideMeasure(nu, nv, cFront, minus);
             const float mBack = gtao::SideMeasure(nu, nv, cBack, minus);

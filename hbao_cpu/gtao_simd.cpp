@@ -205,8 +205,9 @@ void GtaoRowsT(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) {
             const V cf = hn::Add(hn::Div(hn::Sub(hn::Mul(hv, lenQ), hn::Mul(qv, lenH)), hn::Mul(lenH, lenQ)), cLim);
             const auto valid = hn::And(hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)), hn::Lt(fk, nSteps)),
                                        hn::And(hn::Le(h2, radius2), hn::Gt(cf, threshold)));
+            const V cFront = hn::Min(cf, one);
             if (!kBitmask) {
-              cm = hn::IfThenElse(hn::And(valid, hn::Gt(cf, cm)), cf, cm);
+              cm = hn::IfThenElse(hn::And(valid, hn::Gt(cFront, cm)), cFront, cm);
               continue;
             }
             if (hn::AllFalse(d, valid)) continue;
@@ -225,7 +226,6 @@ void GtaoRowsT(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) {
                 hn::Sqrt(hn::Max(hn::Add(hn::Add(hn::Mul(bx, bx), hn::Mul(by, by)), hn::Mul(bz, bz)), minLen2));
             const V bv = hn::Add(hn::Add(hn::Mul(bx, vx), hn::Mul(by, vy)), hn::Mul(bz, vz));
             const V cb = hn::Add(hn::Div(hn::Sub(hn::Mul(bv, lenQ), hn::Mul(qv, lenB)), hn::Mul(lenB, lenQ)), cLim);
-            const V cFront = hn::Min(cf, one);
             const V cBack = hn::Min(hn::Max(cb, cLim), one);
             V fFront, fBack;
             if (minus) {

@@ -227,6 +227,74 @@ TEST(GtaoCrease, ClosedFormWithinDerivedBound) {
   }
 }
 
+// thickness = inf against the horizon method on the bump height field (orthographic) and a
+// floor, wall and floating quad (perspective), with the pattern on: the bitmask occludes [F(c_f), F(c_back)] per sample, and with
+// thickness inf the back point is the sample's view ray at infinity: orthographic (0, 0, -1), which
+// maps to the hemisphere's end, so the union over a side is [F(c_max), 1], the horizon method's
+// occluded arc, quantised to sector centres: each side's end moves by <= 0.5 / N of the slice's
+// measure, so |A_bitmask - A_horizon| <= 1 / N (+ float rounding of the two formulas, 1e-5).
+// Perspective: the ray at S ends at slice angle pi - delta (delta the angle between P's and S's
+// rays), past the hemisphere's end g + pi/2 unless the normal is within delta of perpendicular to
+// V; here delta <= the radius' angular size, ~0.9 / 5 rad, and the floor's |n.V| >= 0.11, so the
+// bound holds on every pixel (a more grazing view may exceed it by design: thickness inf still
+// ends at the ray). This test found the transported cosine passing 1 (NaN in acos) once.
+TEST(GtaoBitmask, InfiniteThicknessIsTheHorizonMethodUpToSectors) {
+  Camera top = Camera::LookAt({0.0, 0.0, 10.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
+  top.projection = Projection::kOrthographic;
+  top.orthoHeight = 3.1;
+  top.width = 97;
+  top.height = 61;
+  const GBuffer gTop = test::HeightfieldGBuffer(top, test::HeightfieldBumps());
+  // Perspective: a floor, a wall and a quad floating in front of it (depth edges, halos).
+  const Camera persp = Perspective({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, 97, 61);
+  const GBuffer gPersp = test::MakeGBuffer(persp, [](const Ray& r) -> std::optional<test::AnalyticHit> {
+    std::optional<test::AnalyticHit> best;
+    auto consider = [&](std::optional<test::AnalyticHit> hit, auto inside) {
+      if (!hit) return;
+      const glm::dvec3 p = r.origin + hit->t * r.direction;
+      if (inside(p) && (!best || hit->t < best->t)) best = hit;
+    };
+    consider(test::HitPlane(r, {0, 0, 1}, -3.0, 0), [](glm::dvec3) { return true; });
+    consider(test::HitPlane(r, {0, 1, 0}, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
+    consider(test::HitPlane(r, glm::normalize(glm::dvec3(0.2, 0.1, 1)), 0.7, 2),
+             [](glm::dvec3 p) { return std::abs(p.x + 0.4) < 0.6 && p.y > -0.7 && p.y < 0.5; });
+    return best;
+  });
+  int compared = 0, occluded = 0;
+  double minNv = 1.0;
+  for (const GBuffer* g : {&gTop, &gPersp}) {
+    const bool perspective = g == &gPersp;
+    for (int sectors : {32, 11}) {
+      HbaoSettings s = GtaoSettingsFor(SsaoMethod::kGtao);
+      s.radiusWorld = 0.9;
+      s.directions = 8;
+      s.steps = 12;
+      s.resolution = HbaoResolution::kFull;
+      const HbaoResult horizon = RunHbao(*g, s);
+      s.method = SsaoMethod::kGtaoBitmask;
+      s.gtao.thicknessWorld = kInf;
+      s.gtao.sectors = sectors;
+      const HbaoResult bitmask = RunHbao(*g, s);
+      for (int y = 0; y < g->Height(); ++y)
+        for (int x = 0; x < g->Width(); ++x) {
+          if (g->IsSky(x, y)) continue;
+          if (perspective) {
+            const glm::dvec3 n(g->nx(x, y), g->ny(x, y), g->nz(x, y)), p(g->px(x, y), g->py(x, y), g->pz(x, y));
+            minNv = std::min(minNv, std::abs(glm::dot(n, glm::normalize(-p))));
+          }
+          const float a = horizon.rawAccessibility(x, y), b = bitmask.rawAccessibility(x, y);
+          ASSERT_LE(std::abs(a - b), 1.0 / sectors + 1e-5)
+              << (perspective ? "perspective" : "orthographic") << " sectors " << sectors << " at " << x << "," << y;
+          ++compared;
+          occluded += a < 0.95f ? 1 : 0;
+        }
+    }
+  }
+  EXPECT_GT(compared, 3 * 97 * 61);
+  if (Verbose()) std::printf("gtao bitmask vs horizon: smallest perspective |n.V| %.3f\n", minNv);
+  EXPECT_GT(occluded, 1000) << "the scenes must be occluded, or the comparison compares nothing";
+}
+
 // A thin slab over a wall, orthographic view along the wall's normal: the wall z = 0 and a strip
 // x in [x0, x0 + w], z in [b, b + t], infinite along y (the clamp policy replicates the top and
 // bottom rows, which continues the strip past the screen exactly). For P on the wall at l = x0 - x
