@@ -104,7 +104,11 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
         ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
         ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
         for (float a : simd.rawAccessibility.data) {
-          ASSERT_TRUE(std::isfinite(a) && a >= 0.0f && a <= 1.0f) << what;
+          // Nothing here is enclosed, so exactly 0 (both horizons at V in every slice) would be a
+          // NaN clamped away (the transported cosine once passed 1 before acos). Pixels whose
+          // tangent frame has no geometry neighbour (holes) take the view-facing normal and may
+          // come close: 0.006 on a grazing floor.
+          ASSERT_TRUE(std::isfinite(a) && a > 0.0f && a <= 1.0f) << what << ": " << a;
           occluded += a < 0.95f ? 1 : 0;
         }
       }
