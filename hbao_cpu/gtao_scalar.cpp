@@ -182,8 +182,8 @@ void GtaoRowsScalar(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) 
             const bool any = lo <= hi && hi >= 0.0f && lo <= sectorsF - 1.0f;
             const float kLo = MinF(MaxF(lo, 0.0f), sectorsF - 1.0f);
             const float kHi = MinF(MaxF(hi, 0.0f), sectorsF - 1.0f);
-            const std::uint32_t mask = (0xFFFFFFFFu >> (31 - static_cast<int>(kHi))) &
-                                       (0xFFFFFFFFu << static_cast<int>(kLo));
+            const std::uint32_t mask =
+                (0xFFFFFFFFu >> (31 - static_cast<int>(kHi))) & (0xFFFFFFFFu << static_cast<int>(kLo));
             if (any) bits |= mask;
           }
           cMax[side] = cm;

@@ -134,8 +134,8 @@ void GtaoRowsT(const AoKernelArgs& a, const GtaoParams& g, int y0, int y1) {
       V nx = hn::Sub(hn::Mul(tuy, tvz), hn::Mul(tuz, tvy));
       V ny = hn::Sub(hn::Mul(tuz, tvx), hn::Mul(tux, tvz));
       V nz = hn::Sub(hn::Mul(tux, tvy), hn::Mul(tuy, tvx));
-      const V in = hn::Div(
-          one, hn::Sqrt(hn::Max(hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz)), minLen2)));
+      const V in =
+          hn::Div(one, hn::Sqrt(hn::Max(hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz)), minLen2)));
       nx = hn::Mul(nx, in);
       ny = hn::Mul(ny, in);
       nz = hn::Mul(nz, in);

@@ -207,7 +207,9 @@ struct BlurKernelArgs {
 // slices whose screen directions (dirCos, dirSin) span [0, pi) (hbao.cpp rotates them by the
 // pattern's angle in [0, pi / slices)), `steps` steps per side with the same step rule and jitter
 // as HBAO; the normal is the tangent frame's cross(dP/du, dP/dv) turned towards the eye; radius2
-// bounds the samples (|S - P|^2 <= R^2); cosBias, sinBias and falloff are unused (Validate).
+// bounds the samples (|S - P|^2 <= R^2); cosBias, sinBias and falloff are unused (Validate);
+// the sinEpsilon clamp is GTAO's margin on cos h (a sample registers when its transported cos h
+// exceeds the hemisphere's end by more: gtao_scalar.cpp states the equations).
 // rowSteps[y] receives the samples taken on the row (2 x slices x steps of each working pixel).
 struct GtaoParams {
   bool bitmask = false;      // kGtaoBitmask

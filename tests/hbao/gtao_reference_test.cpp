@@ -87,8 +87,9 @@ TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
       const double meanAbs = sumAbs / n;
       meanRef /= n;
       if (std::getenv("AO_HBAO_VERBOSE"))
-        std::printf("gtao reference heightfield %s %2d x %2d: mean |dA| %.5f (mean reference A %.4f, mean stderr %.4f)\n",
-                    Name(method), nd, ns, meanAbs, meanRef, ref.stats.meanStderr);
+        std::printf(
+            "gtao reference heightfield %s %2d x %2d: mean |dA| %.5f (mean reference A %.4f, mean stderr %.4f)\n",
+            Name(method), nd, ns, meanAbs, meanRef, ref.stats.meanStderr);
       EXPECT_LT(meanRef, 0.97) << "the terrain must be occluded enough for the test to mean something";
       EXPECT_LT(meanAbs, previous) << Name(method) << " " << nd << " x " << ns;
       previous = meanAbs;

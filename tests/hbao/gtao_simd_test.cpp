@@ -97,8 +97,7 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
         s.implementation = HbaoImplementation::kScalarTwin;
         const HbaoResult twin = RunHbao(g, s);
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
-                                 (holes ? " holes" : "") + " variant " + std::to_string(variant) + " " +
-                                 Name(s.method);
+                                 (holes ? " holes" : "") + " variant " + std::to_string(variant) + " " + Name(s.method);
         EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
         EXPECT_EQ(simd.samples, twin.samples) << what;
         ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");

@@ -154,7 +154,8 @@ CreaseModel ModelCrease(double phi, int px, int py, int slices, float eps) {
     const double dcB = std::abs(dc);
     const bool plusIsB = dc > 0.0;
     auto weight = [&](double cB) {
-      return plusIsB ? SliceWeightD(nu, nv, sinG, std::max(cB, -sinG)) : SliceWeightD(nu, nv, std::max(cB, sinG), -sinG);
+      return plusIsB ? SliceWeightD(nu, nv, sinG, std::max(cB, -sinG))
+                     : SliceWeightD(nu, nv, std::max(cB, sinG), -sinG);
     };
     if (dcB < 1e-6) {
       sumLo += u;
@@ -211,9 +212,10 @@ TEST(GtaoCrease, ClosedFormWithinDerivedBound) {
       const double got = horizon.rawAccessibility(px, 64), gotBm = bitmask.rawAccessibility(px, 64);
       const double bound = std::abs(m.a - exactA) + 1e-3;
       if (Verbose())
-        std::printf("gtao crease phi %.2f px %d: A %.5f bitmask %.5f model %.5f exact %.5f (|err| %.5f, bound %.5f; "
-                    "hand interval [%.5f, %.5f], ideal slices %.5f)\n",
-                    phi, px, got, gotBm, m.a, exactA, std::abs(got - exactA), bound, m.lo, m.hi, m.ideal);
+        std::printf(
+            "gtao crease phi %.2f px %d: A %.5f bitmask %.5f model %.5f exact %.5f (|err| %.5f, bound %.5f; "
+            "hand interval [%.5f, %.5f], ideal slices %.5f)\n",
+            phi, px, got, gotBm, m.a, exactA, std::abs(got - exactA), bound, m.lo, m.hi, m.ideal);
       EXPECT_NEAR(got, m.a, 1e-3) << "phi " << phi << " px " << px << ": GTAO = its sampling model";
       EXPECT_NEAR(got, exactA, bound) << "phi " << phi << " px " << px;
       EXPECT_NEAR(gotBm, exactA, bound + quantisation) << "phi " << phi << " px " << px;
@@ -228,8 +230,8 @@ TEST(GtaoCrease, ClosedFormWithinDerivedBound) {
 }
 
 // thickness = inf against the horizon method on the bump height field (orthographic) and a
-// floor, wall and floating quad (perspective), with the pattern on: the bitmask occludes [F(c_f), F(c_back)] per sample, and with
-// thickness inf the back point is the sample's view ray at infinity: orthographic (0, 0, -1), which
+// floor, wall and floating quad (perspective), with the pattern on: the bitmask occludes [F(c_f), F(c_back)] per
+// sample, and with thickness inf the back point is the sample's view ray at infinity: orthographic (0, 0, -1), which
 // maps to the hemisphere's end, so the union over a side is [F(c_max), 1], the horizon method's
 // occluded arc, quantised to sector centres: each side's end moves by <= 0.5 / N of the slice's
 // measure, so |A_bitmask - A_horizon| <= 1 / N (+ float rounding of the two formulas, 1e-5).
