@@ -91,6 +91,36 @@ double SliceWeightD(double nu, double nv, double c0, double c1) {
   return nv * (2.0 - c0 * c0 - c1 * c1) + nu * (f(c1) - f(c0));
 }
 
+// The self-normalisation A = sum v / sum u (gtao_scalar.cpp): u_d / 2 = |n_p| (cos g + g sin g)
+// is not 1 per slice for a tilted normal, but its mean over the slice angles is exactly 1 in the
+// continuum (the cosine integral of the whole hemisphere), so the ratio converges to the
+// cosine-weighted AO. With V = (0, 0, 1), U = (cos p, sin p, 0) and n at tilt t, azimuth a:
+// nu = sin t cos(p - a), nv = cos t. The midpoint rule over p's period integrates this smooth
+// periodic function to far below 1e-6 with 64 slices (smooth while the normal is not grazing).
+TEST(GtaoNormalisation, UnoccludedSliceWeightsAverageToOne) {
+  for (double tilt : {0.0, 0.37, 0.91, 1.43, 1.5707}) {
+    for (int slices : {3, 64}) {
+      double mean = 0.0, maxDev = 0.0;
+      for (int d = 0; d < slices; ++d) {
+        const double p = kPi * (d + 0.5) / slices;
+        const double nu = std::sin(tilt) * std::cos(p - 0.29), nv = std::cos(tilt);
+        const double sinG = nu / std::sqrt(nu * nu + nv * nv);
+        const double u = 0.5 * SliceWeightD(nu, nv, sinG, -sinG);
+        mean += u / slices;
+        maxDev = std::max(maxDev, std::abs(u - 1.0));
+      }
+      // At grazing (nv -> 0) |n_p| = |nu| has kinks, and the midpoint rule's error is O(1 / N^2):
+      // (pi / 64)^2 / 24 * |jump of the derivative, ~2| = 2e-4.
+      if (slices == 64) {
+        EXPECT_NEAR(mean, 1.0, tilt < 1.5 ? 1e-6 : 2e-4) << "tilt " << tilt;
+      }
+      if (tilt > 0.9) {
+        EXPECT_GT(maxDev, 0.1) << "a tilted normal's slices differ: the ratio is what normalises";
+      }
+    }
+  }
+}
+
 // The crease of interior angle phi seen orthographically along its bisector (world +y, which is
 // view +z), R = inf, no pattern, off-screen samples ignored: O_cos = (1 + cos phi) / 2 at any
 // distance from the edge (DESIGN.md §5; a height field seen along its axis, so every slice's
