@@ -14,3 +14,9 @@ ao_add_gtest(hbao_reference_test KIND statistical SOURCES hbao_reference_test.cp
 ao_add_gtest(sao_test KIND unit SOURCES sao_test.cpp LIBS ao_hbao)
 ao_add_gtest(sao_simd_test KIND simd SOURCES sao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
 ao_add_gtest(sao_determinism_test KIND determinism SOURCES sao_determinism_test.cpp LIBS ao_hbao)
+# GTAO and its visibility bitmask (hbao_cpu/gtao_*.cpp): closed forms, per-target bit identity,
+# thread determinism and convergence to the Embree `cosine` reference.
+ao_add_gtest(gtao_test KIND unit SOURCES gtao_test.cpp LIBS ao_hbao)
+ao_add_gtest(gtao_simd_test KIND simd SOURCES gtao_simd_test.cpp LIBS ao_hbao hwy::hwy hwy::hwy_test)
+ao_add_gtest(gtao_determinism_test KIND determinism SOURCES gtao_determinism_test.cpp LIBS ao_hbao)
+ao_add_gtest(gtao_reference_test KIND statistical SOURCES gtao_reference_test.cpp LIBS ao_hbao ao_reference)
