@@ -439,7 +439,7 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
     case SsaoMethod::kGtaoBitmask: {
       GtaoParams g;
       g.bitmask = s.method == SsaoMethod::kGtaoBitmask;
-      g.thickness = float(s.gtao.thicknessWorld);
+      g.thickness = float(s.EffectiveThickness());
       g.sectors = s.gtao.sectors;
       RunRows(p.height, [&](int y0, int y1) {
         if (twin) GtaoRowsScalar(a, g, y0, y1);
@@ -637,7 +637,8 @@ void HbaoSettings::Validate() const {
     if (angleBiasRad != 0.0) badMethod("angle-bias-deg", "only HBAO takes an angle bias (use 0)");
     if (falloff.kind != Falloff::Kind::kNone) badMethod("falloff", "only HBAO takes a falloff (use none)");
     if (method == SsaoMethod::kGtaoBitmask) {
-      if (!(gtao.thicknessWorld > 0.0)) badMethod("thickness", fmt::format("{} must be positive (or inf)", gtao.thicknessWorld));
+      if (!(gtao.thicknessWorld >= 0.0))
+        badMethod("thickness", fmt::format("{} must be positive, inf, or 0 for half the radius", gtao.thicknessWorld));
       if (gtao.sectors < 1 || gtao.sectors > 32) badMethod("sectors", fmt::format("{} is outside [1, 32]", gtao.sectors));
     }
     if (method == SsaoMethod::kSao) {
@@ -652,6 +653,10 @@ void HbaoSettings::Validate() const {
   }
 }
 
+
+double HbaoSettings::EffectiveThickness() const {
+  return gtao.thicknessWorld > 0.0 ? gtao.thicknessWorld : 0.5 * radiusWorld;
+}
 
 HbaoResult RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings) {
   HbaoWorkspace workspace;

@@ -219,7 +219,7 @@ TEST(ManifestSections, EveryHbaoKeyChangesTheHbaoSettings) {
       {"blur_radius", 3},         {"blur_sharpness", 5.5}, {"max_radius_px", 37},
       {"angle_bias_deg", 7.3},    {"falloff", "linear"},   {"radius", 0.37},
       {"normals", "reconstruct"}, {"tangent", "normal"},   {"pattern", "8x8"},
-      {"offscreen", "unoccluded"}};
+      {"offscreen", "clamp"}};
   const std::string base =
       HbaoSettingsJson(HbaoSettingsFromManifest(Parse(WithAo(json::object())), kSceneRadius)).dump();
   for (const auto& [key, value] : keys) {

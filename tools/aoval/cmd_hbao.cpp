@@ -55,7 +55,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       "hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008), or with --method GTAO or SAO, on a G-buffer EXR");
   sub->alias("ssao");
   auto* oMethod = sub->add_option("--method", a->method, "hbao | gtao | gtao-bitmask | sao (default hbao)");
-  auto* oThickness = sub->add_option("--thickness", a->thickness, "gtao-bitmask: occluder thickness, world units or inf (default 0.5)");
+  auto* oThickness = sub->add_option("--thickness", a->thickness, "gtao-bitmask: occluder thickness, world units or inf (default: half the radius)");
   auto* oSectors = sub->add_option("--sectors", a->sectors, "gtao-bitmask: sectors per slice (default 32)")->check(CLI::Range(1, 32));
   auto* oSamples = sub->add_option("--samples", a->samples, "sao: spiral samples per pixel (default 16)")->check(CLI::Range(1, 1024));
   auto* oTurns = sub->add_option("--spiral-turns", a->spiralTurns, "sao: turns of the spiral (default 7)");

@@ -448,7 +448,7 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
         p.directions = ls.directions;
         p.steps = ls.steps;
         p.samples = ls.sao.samples;
-        p.thickness = ls.gtao.thicknessWorld;
+        p.thickness = ls.EffectiveThickness();
         p.resolution = Name(hs.resolution);
         p.blur = hs.blurRadius > 0;
         nlohmann::json rj = report::PointJson(p);

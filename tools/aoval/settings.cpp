@@ -220,7 +220,8 @@ nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
           {"implementation", s.implementation == HbaoImplementation::kSimd ? "simd" : "scalar-twin"}};
   j["method"] = Name(s.method);
   if (s.method == SsaoMethod::kGtaoBitmask) {
-    j["thickness"] = std::isfinite(s.gtao.thicknessWorld) ? nlohmann::json(s.gtao.thicknessWorld) : nlohmann::json("inf");
+    const double t = s.EffectiveThickness();
+    j["thickness"] = std::isfinite(t) ? nlohmann::json(t) : nlohmann::json("inf");
     j["sectors"] = s.gtao.sectors;
   }
   if (s.method == SsaoMethod::kSao) {

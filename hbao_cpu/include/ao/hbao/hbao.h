@@ -43,8 +43,10 @@ enum class SsaoMethod { kHbao, kGtao, kGtaoBitmask, kSao };
 
 // GTAO's own parameters (kGtao, kGtaoBitmask).
 struct GtaoSettings {
-  double thicknessWorld = 0.5;  // bitmask: a sample's assumed thickness behind its front surface,
-                                // world units, (0, inf]; inf = a height field (the horizon method)
+  double thicknessWorld = 0.0;  // bitmask: a sample's assumed thickness behind its front surface,
+                                // world units, (0, inf]; inf = a height field (the horizon method);
+                                // 0 (the default) = half the AO radius, so the default follows the
+                                // scene's scale (EffectiveThickness)
   int sectors = 32;             // bitmask: sectors per slice, [1, 32]
 };
 
@@ -92,6 +94,8 @@ struct HbaoSettings {
 
   // Throws ao::Error naming the field when a value is outside its range.
   void Validate() const;
+  // The bitmask's thickness in world units: gtao.thicknessWorld, or R / 2 when it is 0 (inf for R = inf).
+  double EffectiveThickness() const;
 };
 
 struct HbaoTimings {
