@@ -17,3 +17,6 @@ add_dependencies(cli_determinism_test aoval)
 ao_add_gtest(settings_test KIND unit SOURCES settings_test.cpp LIBS aoval_settings ao_core)
 # The error budget (tools/aoval/budget_run.h + ao/report/budget.h), linked directly.
 ao_add_gtest(budget_test KIND statistical SOURCES budget_test.cpp LIBS aoval_settings ao_report ao_test_support)
+# The screen-space methods in the tools: one run of all four, aoval hbao --method, manifest sections,
+# the sweep's method axis (in-process, through RunCli and the settings/report libraries).
+ao_add_gtest(methods_test KIND unit SOURCES methods_test.cpp LIBS ao_cli_test_support aoval_settings ao_report ao_core)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <unistd.h>
@@ -369,6 +370,50 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
         WriteAoExr(file(layerFile), br.layer.image);
         WriteAoExr(file(guardFile), br.guard.image);
       }
+      // The bitmask exists to remove the thickness term: at the run's sampling (full resolution, no
+      // blur: X_raw's settings), X(t) - X(inf) is what a finite thickness t changes against the
+      // height-field assumption, and thickness + that is the thickness error left at t. A ladder
+      // of t around the run's shows how much of the term goes.
+      nlohmann::json thicknessLadder = nlohmann::json::array();
+      if (r.method == SsaoMethod::kGtaoBitmask) {
+        HbaoSettings xs = r.settings;
+        xs.blurRadius = 0;
+        xs.resolution = HbaoResolution::kFull;
+        if (r.settings.resolution == HbaoResolution::kHalf) xs.maxRadiusPx = std::min(4096.0, 2.0 * r.settings.maxRadiusPx);
+        HbaoSettings inf = xs;
+        inf.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
+        const Plane xInf = RunHbao(gbuffer, inf).accessibility;
+        const Plane& thick = budget.components[0];  // BudgetComponents(): thickness first
+        double thickSs = 0.0;
+        std::int64_t n = 0;
+        for (std::size_t i = 0; i < thick.data.size(); ++i)
+          if (budget.valid.data[i]) thickSs += double(thick.data[i]) * thick.data[i], ++n;
+        const double thickRms = n > 0 ? std::sqrt(thickSs / double(n)) : 0.0;
+        std::vector<double> ts;
+        const double R = r.settings.radiusWorld;
+        if (std::isfinite(R))
+          for (double f : {0.125, 0.25, 0.5, 1.0, 2.0}) ts.push_back(f * R);
+        ts.push_back(r.settings.EffectiveThickness());
+        std::sort(ts.begin(), ts.end());
+        ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+        for (double t : ts) {
+          HbaoSettings ts1 = xs;
+          ts1.gtao.thicknessWorld = t;
+          const Plane xt = std::isfinite(t) ? RunHbao(gbuffer, ts1).accessibility : xInf;
+          double ss = 0.0;
+          for (std::size_t i = 0; i < thick.data.size(); ++i)
+            if (budget.valid.data[i]) {
+              const double left = double(thick.data[i]) + (double(xt.data[i]) - double(xInf.data[i]));
+              ss += left * left;
+            }
+          const double left = n > 0 ? std::sqrt(ss / double(n)) : 0.0;
+          thicknessLadder.push_back({{"thickness", t},
+                                     {"run", t == r.settings.EffectiveThickness()},
+                                     {"thickness_rms", thickRms},
+                                     {"left_rms", left},
+                                     {"removed_fraction", thickRms > 0 ? 1.0 - left / thickRms : 0.0}});
+        }
+      }
       nlohmann::json converged = {{"levels", levels}, {"tolerance", br.tolerance},
                                   {"within_tolerance", br.convergedWithinTolerance}};
       if (r.method == SsaoMethod::kSao) {
@@ -377,7 +422,7 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
         converged["directions"] = br.convergedSettings.directions;
         converged["steps"] = br.convergedSettings.steps;
       }
-      const nlohmann::json extra = {
+      nlohmann::json extra = {
           {"method", r.key},
           {"definition", def},
           {"guard_band_px", br.guardBandPx},
@@ -393,6 +438,7 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
                                      {"mean_stderr", br.guard.stats.meanStderr}}}}},
           {"timings_ms", {{"layer_reference", br.layerMs}, {"guard_reference", br.guardMs},
                           {"hbao_variants", NowMs() - tv}}}};
+      if (!thicknessLadder.empty()) extra["thickness_ladder"] = thicknessLadder;
       // The first method's budget in budget/, the others in budget/<method>/.
       const fs::path bdir = k == 0 ? tmp / report::kBudgetDir : tmp / report::kBudgetDir / r.key;
       const nlohmann::json bj = report::WriteBudget(bdir.string(), budget, extra, cs.signedScale);

@@ -291,6 +291,17 @@ std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool 
       "fixing it alone would give (components of opposite sign cancel, so it can be larger than the total).</p>\n",
       XmlEscape(method.empty() ? std::string("X") : method), int(Num(b, "guard_band_px")), convText);
   h += BudgetBarsSvg(b);
+  if (b.contains("thickness_ladder") && b["thickness_ladder"].is_array() && !b["thickness_ladder"].empty()) {
+    h += "<p class=\"note\">How much of the thickness term the bitmask removes: at the run's sampling (full "
+         "resolution, no blur), the thickness error left at thickness t is thickness + X(t) &#8722; X(&#8734;), over "
+         "all pixels.</p>\n<table class=\"summary thickness\">\n<thead><tr><th>thickness (world units)</th><th>thickness "
+         "term RMS</th><th>left at t (RMS)</th><th>removed</th></tr></thead>\n<tbody>\n";
+    for (const auto& t : b["thickness_ladder"])
+      h += fmt::format("<tr><td>{:.4g}{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.0f}%</td></tr>\n", Num(t, "thickness"),
+                       t.value("run", false) ? " (the run's)" : "", Num(t, "thickness_rms"), Num(t, "left_rms"),
+                       100.0 * Num(t, "removed_fraction"));
+    h += "</tbody>\n</table>\n";
+  }
   // Table: one row per region; per component RMS, bias and RMSE without.
   h += "<table class=\"budget\">\n<thead><tr><th>region</th><th>pixels</th><th>total RMSE</th>";
   for (const BudgetComponentInfo& c : BudgetComponents())

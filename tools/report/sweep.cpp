@@ -127,7 +127,15 @@ std::string SweepPointName(const nlohmann::json& p) {
     thick = p["thickness"].is_number() && Num(p, "thickness") > 0 ? fmt::format(" thickness {:g}", Num(p, "thickness"))
             : p["thickness"].is_string()                         ? " thickness inf"
                                                                  : "";
+  if (method != "hbao")  // GTAO's directions are slices, each searched both ways
+    return fmt::format("{} {} slices x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")),
+                       thick, tail);
   return fmt::format("{} {}d x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")), thick, tail);
+}
+
+// The metric as the sentences name it.
+std::string MetricWords(const std::string& metric) {
+  return metric == "noise_aware_rmse" ? "RMSE to the truth" : metric;
 }
 
 SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
@@ -430,7 +438,7 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
         const double e = Num(*pick, m.c_str());
         best = std::min(best, e);
         entry["methods"][mth] = {{"index", (*pick)["index"]}, {"error", e}, {"time_ms", Num(*pick, "time_ms")}};
-        text += fmt::format("{} {} reaches {} {:.4f} ({})", firstMethod ? ":" : ",", MethodLabel(mth), m, e,
+        text += fmt::format("{} {} reaches {} {:.4f} ({})", firstMethod ? ":" : ",", MethodLabel(mth), MetricWords(m), e,
                             SweepPointName(*pick));
         firstMethod = false;
       }
