@@ -116,8 +116,8 @@ TEST(Methods, HbaoCommandRunsEveryMethod) {
   EXPECT_EQ(RunAoval({"hbao", gb, "--method", "phong", "--out", dir + "/x.exr"}).code, 2);
   EXPECT_EQ(RunAoval({"run", "builtin:crease", "--methods", "hbao,hbao", "--out", dir + "/y"}).code, 2);
   const AovalResult bias = RunAoval({"hbao", gb, "--method", "gtao", "--angle-bias-deg", "10", "--out", dir + "/x.exr"});
-  EXPECT_NE(bias.code, 0);
-  EXPECT_THAT(bias.err, HasSubstr("only HBAO takes an angle bias"));
+  EXPECT_EQ(bias.code, 2);
+  EXPECT_THAT(bias.err, HasSubstr("only HBAO takes an angle bias"));  // the command line, exit 2
   EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 

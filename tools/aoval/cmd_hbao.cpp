@@ -131,6 +131,9 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (oIntensity->count()) s.sao.intensity = a->intensity;
       const bool gtaoOnly = oThickness->count() || oSectors->count();
       const bool saoOnly = oSamples->count() || oTurns->count() || oSaoBias->count() || oIntensity->count();
+      if ((oBias->count() || oFalloff->count()) && method != SsaoMethod::kHbao)
+        throw UsageError("--angle-bias-deg and --falloff are options of --method hbao: only HBAO takes an angle bias "
+                         "and a falloff");
       if (gtaoOnly && method != SsaoMethod::kGtaoBitmask)
         throw UsageError("--thickness and --sectors are options of --method gtao-bitmask");
       if (saoOnly && method != SsaoMethod::kSao)
