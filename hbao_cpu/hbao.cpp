@@ -177,6 +177,12 @@ struct HbaoWorkspace::Buffers {
 };
 HbaoWorkspace::HbaoWorkspace() : buffers_(std::make_unique<Buffers>()) {}
 HbaoWorkspace::~HbaoWorkspace() = default;
+double HbaoWorkspace::BytesHeld() const {
+  const Buffers& b = *buffers_;
+  double floats = 0.0;
+  for (const Padded* p : {&b.depth, &b.zu, &b.zv, &b.guide, &b.lowGuide, &b.ao, &b.full, &b.tmp}) floats += double(p->capacity);
+  return 4.0 * floats;
+}
 
 namespace {
 
@@ -653,6 +659,30 @@ void HbaoSettings::Validate() const {
   }
 }
 
+
+double EstimateHbaoBytes(int W, int H, const HbaoSettings& s) {
+  // The planes RunHbao allocates (HbaoWorkspace::Buffers, by the sizes Prepare and RunHbao give
+  // them) plus the result's two planes; not the pattern tables (N^2 (2 Nd + 1) rows of the AO
+  // width: 0.07% of the rest at 1600x1200).
+  auto plane = [](int w, int h, int apX, int apY, std::ptrdiff_t minStride = 0) {
+    const std::ptrdiff_t stride = std::max(RoundUp(2 * std::ptrdiff_t(apX) + RoundUp(w, 16) + 16, 16), minStride);
+    return double(stride) * double(h + 2 * apY) + 16.0;
+  };
+  const int sc = s.resolution == HbaoResolution::kHalf ? 2 : 1;
+  const int w = (W + sc - 1) / sc, h = (H + sc - 1) / sc;
+  const bool half = sc == 2, blur = s.blurRadius > 0;
+  const double diag = std::sqrt(double(w) * w + double(h) * h) + 1.0;
+  const int apron = int(RoundUp(int(std::ceil(std::min(s.maxRadiusPx, diag))) + 2, 16));
+  const int blurApron = BlurApron(s);
+  const std::ptrdiff_t depthStride = std::max(RoundUp(2 * std::ptrdiff_t(apron) + RoundUp(w, 16) + 16, 16), std::ptrdiff_t(0));
+  double floats = plane(w, h, apron, apron) + 2.0 * plane(w, h, 0, 0, depthStride);  // depth, zu, zv
+  if (half || blur) floats += plane(W, H, blurApron, blurApron);                      // guide
+  if (half) floats += plane(w, h, 0, 0, depthStride) * 2.0 + plane(W, H, blurApron, blurApron);  // low guide, ao, full
+  else floats += blur ? plane(W, H, blurApron, blurApron) : plane(W, H, 0, 0);                 // ao
+  if (blur) floats += plane(W, H, blurApron, blurApron);                                      // the X pass
+  floats += double(W) * H + double(w) * h;                                                     // the result
+  return 4.0 * floats;
+}
 
 double HbaoSettings::EffectiveThickness() const {
   return gtao.thicknessWorld > 0.0 ? gtao.thicknessWorld : 0.5 * radiusWorld;

@@ -64,6 +64,7 @@ TEST(CliUsage, UsageErrorsExitTwoAndWriteNothing) {
       {{"hbao", gb, "--out", out, "--directions", "0"}, "--directions"},
       {{"hbao", gb, "--out", out, "--steps", "2000"}, "--steps"},
       {{"hbao", gb, "--out", out, "--repeat", "0"}, "--repeat"},
+      {{"hbao", gb, "--out", out, "--repeats", "0"}, "--repeat"},
       {{"hbao", gb}, "--out"},
       {{"compare", gb}, "reference"},
       {{"compare", gb, gb, "--radius", "-1"}, "--radius"},

@@ -569,6 +569,30 @@ TEST(HbaoFilters, GuideLogMatchesLog) {
   EXPECT_EQ(LnScalar(1.0f), 0.0f);
 }
 
+// EstimateHbaoBytes (hbao.h) is what the CLI checks against the memory limit: it must match what
+// a run holds (the workspace's planes plus the result's two planes) within 1%, for every
+// resolution, blur and cap (it repeats the planes' sizing rules; 1%: a plane's 16-float tail).
+TEST(HbaoMemory, EstimateMatchesWhatARunHolds) {
+  for (auto [w, h] : {std::pair{97, 61}, std::pair{320, 240}, std::pair{1, 1}}) {
+    const Camera cam = Perspective({0.3, 0.2, 5.0}, {0.0, 0.0, 0.0}, w, h);
+    const GBuffer g = test::MakeGBuffer(cam, TiltedPlane());
+    for (HbaoResolution res : {HbaoResolution::kFull, HbaoResolution::kHalf})
+      for (int blur : {0, 7})
+        for (double cap : {8.0, 64.0}) {
+          HbaoSettings s;
+          s.resolution = res;
+          s.blurRadius = blur;
+          s.maxRadiusPx = cap;
+          HbaoWorkspace ws;
+          HbaoResult r;
+          RunHbao(g, s, ws, r);
+          const double held = ws.BytesHeld() + 4.0 * (double(r.accessibility.data.size()) + r.rawAccessibility.data.size());
+          const double est = EstimateHbaoBytes(w, h, s);
+          EXPECT_NEAR(est / held, 1.0, 0.01) << w << "x" << h << " " << Name(res) << " blur " << blur << " cap " << cap;
+        }
+  }
+}
+
 TEST(HbaoSettings, ValidateNamesTheField) {
   HbaoSettings s;
   s.directions = 0;

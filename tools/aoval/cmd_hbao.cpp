@@ -82,7 +82,8 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--simd", a->simd, "auto | scalar | sse4 | avx2 | avx3 (default auto)");
   sub->add_option("--implementation", a->implementation, "simd | scalar-twin (the plain C++ twin; default simd)");
   sub->add_option("--seed", a->seed, "Seed of the rotation/jitter pattern (default 1)");
-  sub->add_option("--repeat", a->repeat, "Timed runs after one warm-up run when > 1 (median and spread in the JSON)")
+  // One name and one rule with `aoval run --repeats`: one untimed warm-up, then N timed runs.
+  sub->add_option("--repeats,--repeat", a->repeat, "Timed runs after one untimed warm-up (median and spread in the JSON; default 1)")
       ->check(CLI::Range(1, 1000));
   sub->callback([a, &global, &run, oDirections, oSteps, oRadius, oMaxPx, oBias, oFalloff, oRes, oBlurR, oBlurS,
                  oNormals, oTangent, oPattern, oOff, oMethod, oThickness, oSectors, oSamples, oTurns, oSaoBias, oIntensity] {
@@ -160,19 +161,11 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         s.radiusWorld = *g.aoRadiusWorld;
         radiusFrom = "gbuffer";
       }
-      {
-        // hbao.cpp's working set: 8 padded planes at AO resolution with an apron of the clamped
-        // radius (+2, rounded up to 16), then upsampled, blurred and output planes at full size.
-        const int scale = s.resolution == HbaoResolution::kHalf ? 2 : 1;
-        const double w = std::ceil(double(g.Width()) / scale), h = std::ceil(double(g.Height()) / scale);
-        const double apron = std::min(s.maxRadiusPx, std::sqrt(w * w + h * h) + 1.0) + 18.0;
-        const double bytes = 4.0 * (8.0 * (w + 2.0 * apron + 16.0) * (h + 2.0 * apron) +
-                                    6.0 * double(g.Width()) * double(g.Height()));
-        CheckMemory(bytes, fmt::format("{} ({}x{}): HBAO", a->gbuffer, g.Width(), g.Height()));
-      }
-      // One run is the measurement; with --repeat N > 1 a warm-up run comes first.
+      CheckMemory(EstimateHbaoBytes(g.Width(), g.Height(), s),
+                  fmt::format("{} ({}x{}): {}", a->gbuffer, g.Width(), g.Height(), MethodDisplayName(s.method)));
+      // One untimed warm-up (first-touch page faults, Highway's dispatch), then --repeats timed runs.
       HbaoTimingSeries times;
-      const HbaoResult r = RunHbaoTimed(g, s, a->repeat > 1 ? 1 : 0, a->repeat, times);
+      const HbaoResult r = RunHbaoTimed(g, s, 1, a->repeat, times);
       const std::vector<double>&prep = times.prepare, &ao = times.ao, &up = times.upsample, &blur = times.blur,
                                 &total = times.total;
       AoImage image;
@@ -212,7 +205,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                           {"samples", r.samples},
                           {"ns_per_sample", r.samples > 0 ? aoStat.median * 1e6 / double(r.samples) : 0.0}};
         rec["timings_ms"] = {{"runs", int(ao.size())},
-                             {"warmup_excluded", a->repeat > 1},
+                             {"warmup_excluded", true},
                              {"read", tRead - t0},
                              {"prepare", ToJson(Summarise(prep))},
                              {"ao", ToJson(aoStat)},

@@ -154,10 +154,15 @@ class HbaoWorkspace {
   HbaoWorkspace& operator=(const HbaoWorkspace&) = delete;
   struct Buffers;  // defined in hbao.cpp
   Buffers& buffers() { return *buffers_; }
+  double BytesHeld() const;  // the planes' storage now (for EstimateHbaoBytes' test)
 
  private:
   std::unique_ptr<Buffers> buffers_;
 };
+
+// The bytes RunHbao allocates for a width x height G-buffer with `settings` (the workspace's
+// planes and the result; the small pattern tables aside), for memory checks before a run.
+double EstimateHbaoBytes(int width, int height, const HbaoSettings& settings);
 
 // RunHbao with `workspace`'s buffers, into `result`, whose planes are reused when their size
 // already matches (every field is overwritten). Bit-identical to RunHbao(gbuffer, settings).
