@@ -113,7 +113,9 @@ struct Medians {
 std::map<std::string, Medians> gResults;
 
 // args: 0 = threads, 1 = SIMD (1) or scalar twin (0), 2 = half (1) or full (0) resolution,
-// 3 = a workspace kept across runs (1, a renderer's frame loop) or fresh buffers every run (0).
+// 3 = a workspace kept across runs (1, a renderer's frame loop) or fresh buffers every run (0),
+// 4 = the method: 0 HBAO, 1 GTAO, 2 GTAO bitmask, 3 SAO (ao/hbao/hbao.h SsaoMethod; each with
+// its defaults on the same pipeline: 6 slices x 6 steps per side, 16 spiral samples).
 void BM_Hbao(benchmark::State& state) {
   const ao::GBuffer& g = BenchGBuffer();
   const int threads = int(state.range(0));
@@ -125,6 +127,12 @@ void BM_Hbao(benchmark::State& state) {
   for (float z : g.depth.data) maxDepth = std::max(maxDepth, double(z));
   s.radiusWorld = g.aoRadiusWorld ? *g.aoRadiusWorld : 0.05 * maxDepth;
   s.angleBiasRad = 30.0 * 3.14159265358979323846 / 180.0;
+  const int method = int(state.range(4));
+  if (method != 0) {
+    s.method = method == 1 ? ao::SsaoMethod::kGtao : method == 2 ? ao::SsaoMethod::kGtaoBitmask : ao::SsaoMethod::kSao;
+    s.angleBiasRad = 0.0;  // only HBAO has an angle bias and a falloff
+    s.falloff = ao::Falloff{};
+  }
   std::vector<double> ao, up, blur, prep, total, cpu;
   ao::HbaoResult r;
   Medians m;
@@ -169,18 +177,25 @@ void BM_Hbao(benchmark::State& state) {
   state.counters["process_cpu_ms"] = m.cpuMs;
   state.SetLabel(r.target);
   gResults["threads:" + std::to_string(threads) + "/simd:" + std::to_string(state.range(1)) +
-           "/half:" + std::to_string(state.range(2)) + "/workspace:" + std::to_string(state.range(3))] = m;
+           "/half:" + std::to_string(state.range(2)) + "/workspace:" + std::to_string(state.range(3)) +
+           "/method:" + std::to_string(method)] = m;
 }
 
 BENCHMARK(BM_Hbao)
-    ->ArgNames({"threads", "simd", "half", "workspace"})
-    ->Args({1, 0, 1, 1})
-    ->Args({1, 1, 1, 1})
-    ->Args({2, 1, 1, 1})
-    ->Args({2, 1, 1, 0})
-    ->Args({1, 0, 0, 1})
-    ->Args({1, 1, 0, 1})
-    ->Args({2, 1, 0, 1})
+    ->ArgNames({"threads", "simd", "half", "workspace", "method"})
+    ->Args({1, 0, 1, 1, 0})
+    ->Args({1, 1, 1, 1, 0})
+    ->Args({2, 1, 1, 1, 0})
+    ->Args({2, 1, 1, 0, 0})
+    ->Args({1, 0, 0, 1, 0})
+    ->Args({1, 1, 0, 1, 0})
+    ->Args({2, 1, 0, 1, 0})
+    ->Args({1, 1, 1, 1, 1})
+    ->Args({2, 1, 1, 1, 1})
+    ->Args({1, 1, 1, 1, 2})
+    ->Args({2, 1, 1, 1, 2})
+    ->Args({1, 1, 1, 1, 3})
+    ->Args({2, 1, 1, 1, 3})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
@@ -203,10 +218,10 @@ int main(int argc, char** argv) {
   std::printf("\nSummary (medians, ms; warm-up excluded; workspace kept unless noted)\n");
   for (const char* res : {"half:1", "half:0"}) {
     const std::string k = res;
-    const Medians* twin = find("threads:1/simd:0/" + k + "/workspace:1");
-    const Medians* s1 = find("threads:1/simd:1/" + k + "/workspace:1");
-    const Medians* s2 = find("threads:2/simd:1/" + k + "/workspace:1");
-    const Medians* cold = find("threads:2/simd:1/" + k + "/workspace:0");
+    const Medians* twin = find("threads:1/simd:0/" + k + "/workspace:1/method:0");
+    const Medians* s1 = find("threads:1/simd:1/" + k + "/workspace:1/method:0");
+    const Medians* s2 = find("threads:2/simd:1/" + k + "/workspace:1/method:0");
+    const Medians* cold = find("threads:2/simd:1/" + k + "/workspace:0/method:0");
     std::printf("%s-resolution AO:\n", k == "half:1" ? "half" : "full");
     for (auto [label, m] : {std::pair{"scalar twin, 1 thread", twin}, std::pair{"SIMD, 1 thread", s1},
                             std::pair{"SIMD, 2 threads", s2}, std::pair{"SIMD, 2 thr, fresh bufs", cold}}) {
@@ -230,5 +245,14 @@ int main(int argc, char** argv) {
                   twin->ao.ms / s2->ao.ms, twin->ao.ms / s1->ao.ms, twin->blur.ms / s2->blur.ms,
                   twin->totalMs / s2->totalMs);
   }
+  std::printf("The methods on the same pipeline (half resolution, SIMD):\n");
+  for (int method = 0; method < 4; ++method)
+    for (int threads : {1, 2}) {
+      const Medians* m = find("threads:" + std::to_string(threads) + "/simd:1/half:1/workspace:1/method:" + std::to_string(method));
+      if (m == nullptr) continue;
+      std::printf("  %-13s %d thr  prepare %6.2f  AO %8.2f  upsample %6.2f  blur %7.2f  total %8.2f  %.3f ns/sample\n",
+                  method == 0 ? "HBAO" : method == 1 ? "GTAO" : method == 2 ? "GTAO bitmask" : "SAO", threads,
+                  m->prepare.ms, m->ao.ms, m->upsample.ms, m->blur.ms, m->totalMs, m->nsPerSample);
+    }
   return 0;
 }

@@ -151,7 +151,7 @@ TEST(Methods, ManifestSections) {
   EXPECT_EQ(g.patternSize, 0);
   EXPECT_EQ(g.angleBiasRad, 0.0) << "only HBAO has an angle bias";
   EXPECT_EQ(g.radiusWorld, 0.7) << "GTAO's radius is the cosine truth's (ao.radius), not hbao.radius";
-  EXPECT_EQ(g.tangent, HbaoTangent::kNormal);
+  EXPECT_EQ(g.tangent, HbaoTangent::kGradient) << "the depth's own normal, as XeGTAO and SAO reconstruct it";
   const HbaoSettings s = cli::MethodSettingsFromManifest(m, SsaoMethod::kSao, 1.0);
   EXPECT_EQ(s.sao.samples, 24);
   EXPECT_EQ(s.sao.bias, 0.05);

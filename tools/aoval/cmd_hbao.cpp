@@ -92,8 +92,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       HbaoSettings s;
       if (method != SsaoMethod::kHbao) {
         s.method = method;
-        s.tangent = HbaoTangent::kNormal;  // the methods that read the normal read the G-buffer's
-        s.falloff = Falloff{};             // only HBAO has a falloff option
+        s.falloff = Falloff{};  // only HBAO has a falloff option
       }
       // Where R comes from: it sets the scale of everything, so it is never silently 1.
       std::string radiusFrom;

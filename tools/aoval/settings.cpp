@@ -82,7 +82,6 @@ HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, do
   s.angleBiasRad = 0.0;
   s.falloff = Falloff{};
   s.radiusWorld = h.radius.value_or(m.ao.radius.value_or(sceneDefaultRadius));
-  s.tangent = HbaoTangent::kNormal;
   if (h.directions) s.directions = *h.directions;
   if (h.steps) s.steps = *h.steps;
   if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);

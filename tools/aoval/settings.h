@@ -30,7 +30,7 @@ std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* opt
 // Settings of `method`: HBAO's are HbaoSettingsFromManifest's; the others start from HBAO's shared
 // pipeline keys (resolution, blur, pattern, off-screen policy, max radius, directions and steps),
 // take no angle bias and no falloff, radius gtao.radius (etc.), else ao.radius, else the scene's
-// (the cosine truth's radius), tangent "normal", then their own section (MethodSpec).
+// (the cosine truth's radius), then their own section (MethodSpec).
 HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, double sceneDefaultRadius);
 // The reference definition each method approximates: "hbao" for HBAO, "cosine" for GTAO and its
 // bitmask variant; SAO, an estimator, is reported against both and budgeted against "hbao".

@@ -36,9 +36,10 @@ enum class HbaoImplementation { kSimd, kScalarTwin };
 //   per-sample form of HBAO+, ASSAO, CACAO): O = intensity / N * sum sat(n.v^ - bias) *
 //   sat(1 - |v|^2 / R^2) over N samples on a screen-space spiral; an estimator, not an integral,
 //   reported against both the `hbao` and the `cosine` truths.
-// GTAO and SAO read the surface normal from the tangent frame (HbaoSettings::tangent: `normal`
-// with G-buffer normals, the engines' choice, or `gradient`: the face normal of the depth); they
-// take no angle bias and no falloff option (Validate refuses them).
+// GTAO and SAO read the surface normal from the tangent frame (HbaoSettings::tangent: `gradient`,
+// the default, is the face normal of the depth, as XeGTAO and SAO reconstruct it; `normal` reads
+// the G-buffer's normals, at the cost of a slower, scalar preparation); they take no angle bias
+// and no falloff option (Validate refuses them).
 enum class SsaoMethod { kHbao, kGtao, kGtaoBitmask, kSao };
 
 // GTAO's own parameters (kGtao, kGtaoBitmask).

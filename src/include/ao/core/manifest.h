@@ -57,7 +57,7 @@ struct HbaoSpec {
 // SsaoMethod). The shared pipeline keys (`common`: resolution, blur_radius, blur_sharpness,
 // max_radius_px, normals, tangent, pattern, offscreen; directions and steps for GTAO) default to
 // the hbao section's, so every method runs HBAO's pattern, resolution and blur unless told
-// otherwise; `radius` defaults to ao.radius (the cosine truth's), and tangent to "normal".
+// otherwise; `radius` defaults to ao.radius (the cosine truth's).
 // angle_bias_deg and falloff are refused: only HBAO has them.
 struct MethodSpec {
   HbaoSpec common;
