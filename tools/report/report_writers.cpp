@@ -410,8 +410,9 @@ std::string SweepSection(const LoadedResults& r) {
         "to the truth (time includes its BVH and primary rays).</p>\n",
         XmlEscape(Str(r.sweep, "definition").empty() ? std::string("hbao") : Str(r.sweep, "definition")));
   else
-    h += "<p class=\"note\">Log-log. HBAO: one line per step count (and resolution, blur), one point per direction "
-         "count. Reference: its samples-per-pixel ladder; the dashed horizontal line is the converged reference's own "
+    h += "<p class=\"note\">Log-log. Each method (HBAO, GTAO, its bitmask, SAO): one line per step count (and "
+         "thickness, resolution, blur), one point per direction (slice, sample) count. Reference: its samples-per-pixel "
+         "ladder; the dashed horizontal line is the converged reference's own "
          "noise (RMS standard error), below which no error can be resolved.</p>\n";
   if (r.sweep.contains("equal_time") && r.sweep["equal_time"].is_array() && !r.sweep["equal_time"].empty()) {
     h += "<p><b>Equal time</b></p>\n<ul class=\"equal-time\">\n";
