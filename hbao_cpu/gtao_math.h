@@ -5,11 +5,12 @@
 
 #include <cmath>
 
+#include "ao/core/constants.h"
 #include "hbao_kernels.h"
 
 namespace ao::hbao_detail::gtao {
 
-constexpr float kPi = 3.14159265358979323846f;
+constexpr float kPi = static_cast<float>(ao::kPi);  // float twin of the core constant
 // acos x = sqrt(1 - x) (a0 + a1 x + ... + a7 x^7) for x in [0, 1], |error| <= 2e-8 (Abramowitz &
 // Stegun 4.4.46, Hastings' approximation); acos(-x) = pi - acos x. Below float's resolution of
 // angles near pi (1.2e-7), so it adds nothing measurable to the AO.

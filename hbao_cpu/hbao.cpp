@@ -18,6 +18,7 @@
 #include <glm/glm.hpp>
 #include <hwy/targets.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/core/parallel.h"
 #include "ao/core/run_record.h"
@@ -29,7 +30,6 @@ using namespace hbao_detail;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kRowGrain = 4;  // rows per ParallelFor chunk: fixed, so chunks never depend on threads
 constexpr int kBlurBandRows = 128;  // rows per Y-pass block: its r warm-up rows cost r/128 of the pairs
 constexpr int kFalloffTableSize = 1025;  // power:p table; linear interpolation error < 1e-6 * p^2

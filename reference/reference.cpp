@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/core/parallel.h"
 #include "ao/core/progress.h"
@@ -22,7 +23,6 @@ namespace ao {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxReplicates = 64;
 constexpr std::int64_t kPixelGrain = 16;  // pixels per ParallelFor chunk (fixed: results never depend on it)
 

@@ -6,12 +6,12 @@
 
 #include <fmt/format.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 
 namespace ao {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 double Falloff::Eval(double s) const {

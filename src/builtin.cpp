@@ -13,13 +13,13 @@
 
 #include <fmt/format.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 
 namespace ao {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 double Deg(double d) { return d * kPi / 180.0; }
 
 // Geometry is built in double and rounded to float once, after the generic scale and offset.

@@ -12,6 +12,7 @@
 
 #include "ao/core/ao_definition.h"
 #include "ao/core/builtin.h"
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
 #include "ao/core/memory.h"
@@ -23,8 +24,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Reads fields of one JSON object and refuses keys nobody asked for.
 class Section {

@@ -11,13 +11,13 @@
 #include <limits>
 #include <optional>
 
+#include "ao/core/constants.h"
 #include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool Verbose() { return std::getenv("AO_HBAO_VERBOSE") != nullptr; }

@@ -9,14 +9,13 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "ao/core/constants.h"
 #include "ao/core/parallel.h"
 #include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The terrain exists over the image rectangle only (a finite terrain mesh framed by the camera,
 // as builtin:heightfield is), so HBAO's samples run off the screen exactly where the terrain ends:

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ao/core/builtin.h"
+#include "ao/core/constants.h"
 #include "ao/hbao/hbao.h"
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
@@ -21,8 +22,6 @@
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The crease of HbaoCrease.AngleBiasClosedFormWithinDiscretisation (hbao_test.cpp), with the
 // quadratic falloff W(s) = 1 - s^2 (NVIDIA's HBAO shader) and a finite R. Viewed orthographically

@@ -10,13 +10,12 @@
 #include <limits>
 #include <string>
 
+#include "ao/core/constants.h"
 #include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A floor, a wall and a floating quad (depth discontinuities, sky, border), perspective.
 GBuffer Scene(int w, int h, bool ortho) {

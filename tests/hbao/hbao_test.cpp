@@ -12,14 +12,13 @@
 #include <limits>
 #include <optional>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "hbao_kernels.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fovDeg = 60.0) {
   Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});

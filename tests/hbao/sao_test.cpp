@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
@@ -20,7 +21,6 @@
 namespace ao {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;  // the same constant hbao.cpp builds the spiral with
 constexpr double kU = 0x1.0p-24;                // float unit roundoff
 
 Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "ao/core/constants.h"
 #include "ao/core/statistics.h"
 #include "run_reference.h"
 #include "test_scenes.h"
@@ -15,7 +16,6 @@
 namespace ao {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTarget = 0.004;
 constexpr double kCreaseAngle = 73.0 * kPi / 180.0;  // non-dyadic: stratification cannot be exact by luck
 

@@ -10,13 +10,13 @@
 #include <cstdlib>
 #include <vector>
 
+#include "ao/core/constants.h"
 #include "run_reference.h"
 #include "test_scenes.h"
 
 namespace ao {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Interior opening angle: acute, so that a ray origin lifted too far off a face near the edge ends
 // up behind the other face (an obtuse crease hides such offsets: every lift stays inside it), and
 // non-dyadic, so that stratified estimates cannot be exact by accident.

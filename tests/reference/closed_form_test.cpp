@@ -5,6 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
+#include "ao/core/constants.h"
 #include "run_reference.h"
 #include "test_scenes.h"
 
@@ -18,7 +19,6 @@ using test::LookCamera;
 using test::RunReference;
 using test::Truth;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kW = 48, kH = 36;  // 1728 pixels: image-mean stderr ~1e-4..1e-3 at 256 spp
 
 ReferenceSettings Settings(Weighting w, double radius, Falloff::Kind falloff = Falloff::Kind::kNone,

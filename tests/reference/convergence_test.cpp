@@ -5,13 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "ao/core/constants.h"
 #include "run_reference.h"
 #include "test_scenes.h"
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Least-squares slope of log(rmse) against log(n).
 double Slope(const std::vector<double>& n, const std::vector<double>& rmse) {

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "ao/core/constants.h"
 #include "run_reference.h"
 #include "test_scenes.h"
 
@@ -22,7 +23,6 @@ using test::LookCamera;
 using test::RunReference;
 using test::Truth;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kW = 48, kH = 36;            // 1728 pixels, as closed_form_test.cpp: image-mean stderr ~1e-4..1e-3
 constexpr double kHeight = 0.37;           // ceiling height; non-dyadic (DESIGN.md §5)
 constexpr std::uint64_t kSeed = 20240611;  // fixed before the first run

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "ao/core/builtin.h"
+#include "ao/core/constants.h"
 #include "ao/core/manifest.h"
 #include "run_reference.h"
 #include "support.h"
@@ -16,8 +17,6 @@
 
 namespace ao {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Both {
   GBuffer gbuffer;

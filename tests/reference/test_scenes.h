@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "ao/core/camera.h"
+#include "ao/core/constants.h"
 #include "ao/core/scene.h"
 
 namespace ao::test {
@@ -106,7 +107,6 @@ inline Scene ParallelPlanes(double height, bool ceilingFacesDown, double half = 
 inline Mesh Sphere(glm::dvec3 centre, double r, int seg, int rings) {
   Mesh m;
   m.name = "sphere";
-  constexpr double kPi = 3.14159265358979323846;
   for (int j = 0; j <= rings; ++j) {
     const double th = kPi * j / rings;
     for (int i = 0; i <= seg; ++i) {

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/manifest.h"
@@ -23,8 +24,6 @@
 namespace ao::cli {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct HbaoArgs {
   std::string gbuffer, out, manifest;

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/manifest.h"
@@ -26,8 +27,6 @@
 namespace ao::cli {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct ReferenceArgs {
   std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler, falloffQuery;

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "ao/core/ao_definition.h"
+#include "ao/core/constants.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/manifest.h"
 #include "ao/core/run_record.h"
@@ -36,7 +37,7 @@ struct SweepOptions {
   std::string mergeOut;
 };
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kDegToRad = kPi / 180.0;
 
 void WriteSweepOutputs(const std::string& dir, const nlohmann::json& sweep) {
   std::error_code ec;

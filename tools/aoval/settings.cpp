@@ -8,12 +8,12 @@
 
 #include <fmt/format.h>
 
+#include "ao/core/constants.h"
 #include "ao/core/error.h"
 
 namespace ao::cli {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 }  // namespace
 
