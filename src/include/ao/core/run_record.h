@@ -15,7 +15,10 @@ nlohmann::json NewRunRecord(const std::string& command);
 // would serialise as null and hide a bug.
 void WriteJson(const std::string& path, const nlohmann::json& record);
 
-// Parses a JSON file; throws ao::Error naming the file and the parse position on failure.
+// Parses a JSON file: the one reader of every JSON input (manifests, sweep configs, baselines,
+// metrics, sweep shards). Throws ao::Error "<path>: not valid JSON: ... line L, column C: ..." on
+// a syntax error (NaN and Infinity literals included) or a number overflowing a double, and names
+// the file when it cannot be read. Duplicate keys are accepted, the last one winning.
 nlohmann::json ReadJson(const std::string& path);
 
 // Milliseconds on a monotonic clock since an arbitrary origin.
