@@ -19,6 +19,7 @@ add_library(ao_core STATIC
   gbuffer.cpp
   gltf_loader.cpp
   image_codec.cpp
+  loader_util.cpp
   manifest.cpp
   memory.cpp
   obj_loader.cpp

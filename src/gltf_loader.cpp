@@ -8,7 +8,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <glm/gtc/constants.hpp>
@@ -28,6 +27,7 @@
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
+#include "loader_util.h"
 
 namespace ao {
 namespace {
@@ -47,7 +47,7 @@ constexpr int kMaxNodeDepth = 1024;
 // bound on what we allocate; 2^24 elements is far beyond any real zero-initialised attribute.
 constexpr std::size_t kMaxZeroAccessorCount = std::size_t(1) << 24;
 
-void Warn(const std::string& message) { std::fprintf(stderr, "aoval: warning: %s\n", message.c_str()); }
+using loader_detail::Warn;
 
 // Joins tinygltf's newline-separated messages into one line.
 std::string OneLine(std::string s) {
@@ -610,7 +610,7 @@ class Loader {
       mesh.normals.resize(nv);
       for (std::size_t i = 0; i < nv; ++i)
         mesh.normals[i] = glm::vec3(ReadComponent(nrm, i, 0), ReadComponent(nrm, i, 1), ReadComponent(nrm, i, 2));
-      RepairNormals(&mesh, where);
+      loader_detail::RepairNormals(&mesh, file_, where);
     }
 
     const Material& mat = scene_.materials[std::size_t(mesh.material)];
@@ -640,38 +640,6 @@ class Loader {
     const int index = int(scene_.meshes.size());
     scene_.meshes.push_back(std::move(mesh));
     return index;
-  }
-
-  // Normals are normalised; a zero-length or non-finite one is replaced by the area-weighted normal
-  // of the vertex's triangles (or +z for a vertex on no non-degenerate triangle), so shading
-  // normals are always unit length.
-  void RepairNormals(Mesh* mesh, const std::string& where) const {
-    std::size_t bad = 0;
-    std::vector<std::uint8_t> isBad(mesh->normals.size(), 0);
-    for (std::size_t i = 0; i < mesh->normals.size(); ++i) {
-      const glm::vec3 nn = mesh->normals[i];
-      const float len = glm::length(nn);
-      if (std::isfinite(len) && len > 1e-20f) {
-        mesh->normals[i] = nn / len;
-      } else {
-        isBad[i] = 1;
-        ++bad;
-      }
-    }
-    if (bad == 0) return;
-    std::vector<glm::dvec3> sum(mesh->normals.size(), glm::dvec3(0.0));
-    for (const glm::uvec3& t : mesh->triangles) {
-      const glm::dvec3 a(mesh->positions[t.x]), b(mesh->positions[t.y]), c(mesh->positions[t.z]);
-      const glm::dvec3 fn = glm::cross(b - a, c - a);  // length = 2 * area
-      for (int k = 0; k < 3; ++k)
-        if (isBad[t[k]]) sum[t[k]] += fn;
-    }
-    for (std::size_t i = 0; i < mesh->normals.size(); ++i) {
-      if (!isBad[i]) continue;
-      const double len = glm::length(sum[i]);
-      mesh->normals[i] = len > 0.0 ? glm::vec3(sum[i] / len) : glm::vec3(0.0f, 0.0f, 1.0f);
-    }
-    Warn(fmt::format("{}: {}: {} zero-length or non-finite normal(s) replaced by face normals", file_, where, bad));
   }
 
   std::string file_;

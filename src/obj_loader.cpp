@@ -7,7 +7,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,13 +19,15 @@
 
 #include "ao/core/error.h"
 #include "ao/core/loaders.h"
+#include "loader_util.h"
 
 namespace ao {
 namespace {
 
 namespace fs = std::filesystem;
 
-void Warn(const std::string& message) { std::fprintf(stderr, "aoval: warning: %s\n", message.c_str()); }
+using loader_detail::RepairNormals;
+using loader_detail::Warn;
 
 // Reads `mtllib` files relative to the OBJ's folder and remembers which folder each material came
 // from (map_d paths are relative to their MTL) and which MTL files were missing.
@@ -81,36 +82,6 @@ struct Group {
   bool allNormals = true;
   std::vector<CornerKey> corners;  // 3 per triangle, in face order
 };
-
-// Normalises normals; zero-length or non-finite ones are replaced by the area-weighted normal of
-// the vertex's triangles (+z if all are degenerate), so shading normals are always unit length.
-std::size_t RepairNormals(Mesh* mesh) {
-  std::size_t bad = 0;
-  std::vector<std::uint8_t> isBad(mesh->normals.size(), 0);
-  for (std::size_t i = 0; i < mesh->normals.size(); ++i) {
-    const float len = glm::length(mesh->normals[i]);
-    if (std::isfinite(len) && len > 1e-20f) {
-      mesh->normals[i] /= len;
-    } else {
-      isBad[i] = 1;
-      ++bad;
-    }
-  }
-  if (bad == 0) return 0;
-  std::vector<glm::dvec3> sum(mesh->normals.size(), glm::dvec3(0.0));
-  for (const glm::uvec3& t : mesh->triangles) {
-    const glm::dvec3 a(mesh->positions[t.x]), b(mesh->positions[t.y]), c(mesh->positions[t.z]);
-    const glm::dvec3 fn = glm::cross(b - a, c - a);
-    for (int k = 0; k < 3; ++k)
-      if (isBad[t[k]]) sum[t[k]] += fn;
-  }
-  for (std::size_t i = 0; i < mesh->normals.size(); ++i) {
-    if (!isBad[i]) continue;
-    const double len = glm::length(sum[i]);
-    mesh->normals[i] = len > 0.0 ? glm::vec3(sum[i] / len) : glm::vec3(0.0f, 0.0f, 1.0f);
-  }
-  return bad;
-}
 
 // tinyobjloader reads a coordinate written as `nan`, `inf` or any other word as 0: refuse every
 // v/vn/vt value that is not a finite number, with its line, before tinyobjloader sees the file.
@@ -286,9 +257,7 @@ Scene LoadObj(const std::string& path) {
       mesh.triangles.reserve(group.corners.size() / 3);
       for (std::size_t c = 0; c + 2 < remap.size(); c += 3)
         mesh.triangles.emplace_back(remap[c], remap[c + 1], remap[c + 2]);
-      if (const std::size_t bad = RepairNormals(&mesh); bad > 0)
-        Warn(fmt::format("{}: {}: {} zero-length or non-finite normal(s) replaced by face normals", path, mesh.name,
-                         bad));
+      RepairNormals(&mesh, path, mesh.name);
       scene.instances.push_back(Instance{int(scene.meshes.size()), glm::dmat4(1.0), mesh.name});
       scene.meshes.push_back(std::move(mesh));
     }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -555,6 +556,30 @@ TEST(LoaderGltf, SparseAccessorsOverrideTheirBase) {
   ASSERT_EQ(s.meshes.size(), 2u);
   EXPECT_EQ(s.meshes[0].positions, std::vector<glm::vec3>({{0, 0, 0}, {1, 0, 0}, {5, 6, 7}, {0, 1, 0}}));
   EXPECT_EQ(s.meshes[1].positions, std::vector<glm::vec3>({{0, 0, 0}, {1, 0, 0}, {0, 0, 0}, {0, 1, 0}}));
+}
+
+// The repair shared with the OBJ loader: a zero-length or NaN normal becomes the face normal (here
+// -z, so the +z fallback cannot pass for it), a good one is normalised, and one warning names the
+// file and the primitive.
+TEST(LoaderGltf, ZeroAndNanNormalsAreReplacedByTheFaceNormal) {
+  const std::string dir = test::ScratchDir("loader_gltf_normals");
+  GltfBuilder b;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int pos = b.Vec3({0, 0, 0, 0, 1, 0, 1, 0, 0});  // cross(v1 - v0, v2 - v0) = -z
+  const int nrm = b.Vec3({0, 0, 0, nan, 0, 0, 3, 0, 0});
+  b.Mesh({{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}}}}});
+  b.SceneRoots({b.Node({{"mesh", 0}})});
+  const std::string path = b.WriteGltf(dir + "/normals.gltf");
+  testing::internal::CaptureStderr();
+  const Scene s = LoadGltf(path);
+  const std::string err = testing::internal::GetCapturedStderr();
+  ASSERT_EQ(s.meshes.size(), 1u);
+  ASSERT_EQ(s.meshes[0].normals.size(), 3u);
+  EXPECT_EQ(s.meshes[0].normals[0], glm::vec3(0, 0, -1));
+  EXPECT_EQ(s.meshes[0].normals[1], glm::vec3(0, 0, -1));
+  EXPECT_EQ(s.meshes[0].normals[2], glm::vec3(1, 0, 0));
+  EXPECT_NE(err.find("aoval: warning: " + path + ": "), std::string::npos) << err;
+  EXPECT_NE(err.find(": 2 zero-length or non-finite normal(s) replaced by face normals"), std::string::npos) << err;
 }
 
 TEST(LoaderGltf, AccessorWithoutBufferViewIsZeros) {

@@ -169,9 +169,13 @@ TEST(LoaderObj, RefusesWhatItCannotHandle) {
 TEST(LoaderObj, ZeroNormalsAreReplaced) {
   const std::string dir = test::ScratchDir("loader_obj_normals");
   WriteText(dir + "/n.obj", "v 0 0 0\nv 2 0 0\nv 0 3 0\nvn 0 0 0\nvn 0 0 5\nf 1//1 2//2 3//1\n");
+  testing::internal::CaptureStderr();
   const Scene s = LoadObj(dir + "/n.obj");
+  const std::string err = testing::internal::GetCapturedStderr();
   ASSERT_EQ(s.meshes.size(), 1u);
   for (const glm::vec3& n : s.meshes[0].normals) EXPECT_EQ(n, glm::vec3(0, 0, 1));
+  EXPECT_NE(err.find("aoval: warning: " + dir + "/n.obj: "), std::string::npos) << err;
+  EXPECT_NE(err.find(": 2 zero-length or non-finite normal(s) replaced by face normals"), std::string::npos) << err;
 }
 
 TEST(AlphaTexture, ChannelRoles) {
