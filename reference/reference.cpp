@@ -632,6 +632,8 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     st.meanSpp = sppSum / double(lit);
   }
   img.attributes["definition"] = settings.definition.Describe();
+  const double radius = settings.definition.radiusWorld;  // read by `aoval compare` for its border band
+  img.attributes["radius"] = std::isfinite(radius) ? fmt::format("{}", radius) : "inf";
   img.attributes["seed"] = std::to_string(settings.seed);
   img.attributes["replicates"] = std::to_string(k);
   return result;

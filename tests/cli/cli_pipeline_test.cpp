@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ao/core/exr_io.h"
+#include "ao/core/gbuffer.h"
 #include "ao/core/run_record.h"
 #include "cli_support.h"
 #include "support.h"
@@ -73,6 +75,40 @@ TEST(CliPipeline, GbufferHbaoReferenceCompare) {
     ExpectCleanJsonFile(dir + "/" + j);
   EXPECT_EQ(ReadJson(dir + "/hbao.json")["command"], "hbao");
   EXPECT_EQ(ReadJson(dir + "/ref.json")["command"], "reference");
+}
+
+// The border band's R comes from the inputs when --radius is absent: REF's aoval:radius (the
+// reference writes it), TEST's (`aoval hbao` writes it in aoval:settings), the G-buffer's, else
+// unknown ("inf"). Before the reference wrote aoval:radius, the first case recorded "inf".
+TEST(CliPipeline, CompareTakesTheRadiusTheInputsWereMadeWith) {
+  const std::string dir = ScratchDir("cli_compare_radius");
+  const std::string gb = dir + "/gb.exr", hb = dir + "/hbao.exr", ref = dir + "/ref.exr", bare = dir + "/bare.exr";
+  AovalResult r = RunAoval({"gbuffer", "builtin:crease", "--resolution", "32x24", "--out", gb});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  r = RunAoval({"hbao", gb, "--radius", "0.45", "--out", hb});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  r = RunAoval({"reference", "builtin:crease", "--resolution", "32x24", "--spp", "8", "--radius", "0.7", "--out", ref});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  AoImage stripped = ReadAoExr(hb);
+  stripped.attributes.clear();
+  WriteAoExr(bare, stripped);
+  const std::optional<double> gbRadius = ReadGBuffer(gb).aoRadiusWorld;
+  ASSERT_TRUE(gbRadius.has_value());
+  ASSERT_NE(*gbRadius, 0.45);
+  auto radius = [&](std::vector<std::string> args) {
+    const std::string json = dir + "/cmp.json";
+    std::filesystem::remove(json);
+    args.insert(args.begin(), {"--json", json, "compare"});
+    const AovalResult c = RunAoval(args);
+    EXPECT_EQ(c.code, 0) << c.Describe();
+    return c.code == 0 ? ReadJson(json)["settings"]["radius"] : nlohmann::json();
+  };
+  EXPECT_EQ(radius({hb, ref}), 0.7);   // REF's aoval:radius wins over TEST's
+  EXPECT_EQ(radius({ref, hb}), 0.45);  // REF's, here from aoval hbao's aoval:settings
+  EXPECT_EQ(radius({ref, bare}), 0.7);  // TEST's when REF says nothing
+  EXPECT_EQ(radius({bare, bare, "--gbuffer", gb}), *gbRadius);
+  EXPECT_EQ(radius({bare, bare}), "inf");  // unknown: the band is --max-radius-px wide
+  EXPECT_EQ(radius({hb, ref, "--radius", "2"}), 2.0);
 }
 
 TEST(CliPipeline, DepthLayerReferenceWithGuardBand) {

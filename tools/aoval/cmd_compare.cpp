@@ -2,9 +2,13 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
@@ -22,18 +26,23 @@ struct CompareOptions {
   report::CompareSettings settings;
 };
 
-// The AO radius an image says it was made with (attribute aoval:radius), else +inf.
-double RadiusFromAttributes(const AoImage& img) {
-  for (const char* key : {"radius", "radiusWorld", "radius_world"}) {
-    const auto it = img.attributes.find(key);
-    if (it == img.attributes.end()) continue;
+// The AO radius R (world units, > 0, may be +inf) an image says it was made with, if it says. The
+// reference writes aoval:radius ("inf" for an unbounded R); `aoval hbao` writes its settings as
+// JSON in aoval:settings, whose "radius" is R.
+std::optional<double> RadiusFromAttributes(const AoImage& img) {
+  if (const auto it = img.attributes.find("radius"); it != img.attributes.end()) {
     try {
       const double r = std::stod(it->second);
       if (r > 0) return r;
     } catch (const std::exception&) {
     }
   }
-  return std::numeric_limits<double>::infinity();
+  if (const auto it = img.attributes.find("settings"); it != img.attributes.end()) {
+    const nlohmann::json j = nlohmann::json::parse(it->second, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object() && j.contains("radius") && j["radius"].is_number() && j["radius"].get<double>() > 0)
+      return j["radius"].get<double>();
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -49,7 +58,8 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions");
   sub->add_option("--out-dir", opt->outDir, "Write metrics.json, previews, error PNGs and EXRs into DIR");
   sub->add_option("--radius", opt->radius,
-                  "AO radius (world units) for the border band (default: the images' aoval:radius)")
+                  "AO radius (world units) for the border band (default: the radius REF, then TEST, then the "
+                  "G-buffer was made with; unknown: --max-radius-px)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--scene", opt->scene, "Scene name recorded in the JSON (baselines are keyed by scene/label)");
   sub->add_option("--label", opt->label, "Comparison label (default: TEST-vs-REF file stems)");
@@ -78,8 +88,14 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       std::unique_ptr<GBuffer> gbuffer;
       if (!opt->gbufferPath.empty()) gbuffer = std::make_unique<GBuffer>(ReadGBuffer(opt->gbufferPath));
       report::CompareSettings settings = opt->settings;
-      settings.regions.radiusWorld = std::isfinite(opt->radius) ? opt->radius : RadiusFromAttributes(ref);
-      if (!std::isfinite(settings.regions.radiusWorld)) settings.regions.radiusWorld = RadiusFromAttributes(test);
+      // --radius, else the reference's R, the test image's, the G-buffer's (aoval gbuffer writes the
+      // HBAO radius), else unknown: the border band is then --max-radius-px wide.
+      std::optional<double> radius;
+      if (std::isfinite(opt->radius)) radius = opt->radius;
+      if (!radius) radius = RadiusFromAttributes(ref);
+      if (!radius) radius = RadiusFromAttributes(test);
+      if (!radius && gbuffer && gbuffer->aoRadiusWorld && *gbuffer->aoRadiusWorld > 0) radius = gbuffer->aoRadiusWorld;
+      settings.regions.radiusWorld = radius.value_or(report::RegionSettings::kUnknownRadius);
       report::CompareLabels labels;
       labels.scene = opt->scene;
       labels.testPath = opt->testPath;
