@@ -617,3 +617,24 @@ TEST(CliBadInput, BaselinesAndMetrics) {
 
 }  // namespace
 }  // namespace ao::test
+  // Keys the baseline format does not define, at every level, with and without --update: refused
+  // naming the baseline and the key (they were once ignored, a misspelt tolerance silently lost).
+  const std::vector<std::pair<std::string, std::string>> unknownKeys = {
+      {"b_key_top.json", edited([](nlohmann::json& j) { j["comparison"] = nlohmann::json::object(); })},
+      {"b_key_entry.json", edited([&](nlohmann::json& j) { j["comparisons"][key]["metric"] = 1; })},
+      {"b_key_metric.json", edited([&](nlohmann::json& j) {
+         j["comparisons"][key]["metrics"]["all.rmse"]["tolerence"] = 0.5;
+       })},
+  };
+  const std::vector<std::string> unknownNeedles = {"comparison: unknown key", key + ".metric: unknown key",
+                                                   key + ".metrics.all.rmse.tolerence: unknown key"};
+  for (const auto& [name, text] : unknownKeys) WriteFile(dir + "/" + name, text);
+  const std::set<std::string> withUnknown = Listing(dir);
+  for (std::size_t i = 0; i < unknownKeys.size(); ++i) {
+    const std::string& name = unknownKeys[i].first;
+    ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/" + name}), name, name + ": ", {unknownNeedles[i]},
+                  dir, withUnknown);
+    ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/" + name, "--update"}), name + " --update",
+                  name + ": ", {unknownNeedles[i]}, dir, withUnknown);
+    EXPECT_EQ(ReadFile(dir + "/" + name), unknownKeys[i].second) << name << ": --update rewrote a refused baseline";
+  }

@@ -131,6 +131,35 @@ TEST(Check, MalformedFilesNameFileAndKey) {
   ExpectErrorMentions([&] { CheckMetrics(badMetric, "met.json", b, "base.json"); }, {"met.json", "regions.all.rmse"});
 }
 
+// Keys the baseline format does not define were once ignored: a misspelt "tolerence" left the
+// default tolerance in force without a word. Now refused at every level, also in another
+// comparison than the one checked, naming the baseline and the key.
+TEST(Check, BaselineUnknownKeysAreRefused) {
+  const nlohmann::json m = Metrics();
+  const nlohmann::json b = UpdateBaseline(nullptr, m, "m.json");
+  EXPECT_NO_THROW(ValidateBaseline(b, "base.json"));
+  const std::string k = "crease/hbao-vs-reference_hbao";
+  nlohmann::json top = b;
+  top["comment"] = "x";
+  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", top, "base.json"); }, {"base.json: comment: unknown key"});
+  nlohmann::json entry = b;
+  entry["comparisons"][k]["tolerance"] = 1;
+  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", entry, "base.json"); },
+                      {"base.json: comparisons." + k + ".tolerance: unknown key"});
+  nlohmann::json metric = b;
+  metric["comparisons"][k]["metrics"]["all.rmse"]["tolerence"] = 0.5;
+  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", metric, "base.json"); },
+                      {"base.json: comparisons." + k + ".metrics.all.rmse.tolerence: unknown key",
+                       "expected value, tolerance, better, manual"});
+  nlohmann::json other = b;
+  other["comparisons"]["other/x"] = {{"metrics", {{"all.mae", {{"value", 1}, {"tolerance", 0}, {"manaul", true}}}}}};
+  ExpectErrorMentions([&] { CheckMetrics(m, "m.json", other, "base.json"); },
+                      {"base.json: comparisons.other/x.metrics.all.mae.manaul: unknown key"});
+  nlohmann::json manual = b;
+  manual["comparisons"][k]["metrics"]["all.rmse"]["manual"] = "yes";
+  ExpectErrorMentions([&] { ValidateBaseline(manual, "base.json"); }, {"base.json", "all.rmse.manual"});
+}
+
 TEST(Check, JUnitHasOneCasePerMetricAndFailures) {
   const nlohmann::json m = Metrics();
   const nlohmann::json b = UpdateBaseline(nullptr, m, "m.json");

@@ -45,7 +45,10 @@ void AddCheckCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
       if (opt->update) {
         nlohmann::json baseline;
         std::error_code ec;
-        if (std::filesystem::exists(opt->baseline, ec)) baseline = ReadJson(opt->baseline);
+        if (std::filesystem::exists(opt->baseline, ec)) {
+          baseline = ReadJson(opt->baseline);
+          report::ValidateBaseline(baseline, opt->baseline);  // an unknown key would be dropped on rewrite
+        }
         for (const std::string& f : files) baseline = report::UpdateBaseline(baseline, ReadJson(f), f);
         WriteJson(opt->baseline, baseline);
         fmt::print(Out(), "aoval check: wrote {} comparison(s) into {}\n", files.size(), opt->baseline);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 
 #include "ao/core/error.h"
 #include "ao/report/layout.h"
@@ -30,7 +31,39 @@ double NumOr(const nlohmann::json& obj, const char* key, double fallback) {
   return obj.contains(key) && obj[key].is_number() ? obj[key].get<double>() : fallback;
 }
 
+// Refuses a key of `obj` outside `allowed`: a misspelt "tolerence" or "manaul" would otherwise be
+// ignored and the default used without a word.
+void OnlyKeys(const nlohmann::json& obj, std::initializer_list<const char*> allowed, const std::string& path,
+              const std::string& where) {
+  for (const auto& [k, v] : obj.items()) {
+    if (std::find_if(allowed.begin(), allowed.end(), [&k](const char* a) { return k == a; }) != allowed.end()) continue;
+    std::string list;
+    for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+    throw Error(fmt::format("{}: {}{}: unknown key (expected {})", path, where.empty() ? "" : where + ".", k, list));
+  }
+}
+
 }  // namespace
+
+void ValidateBaseline(const nlohmann::json& baseline, const std::string& baselinePath) {
+  if (!baseline.is_object() || !baseline.contains("format") || baseline["format"] != kBaselineFormat)
+    throw Error(fmt::format("{}: 'format' is not \"{}\"", baselinePath, kBaselineFormat));
+  OnlyKeys(baseline, {"format", "comparisons"}, baselinePath, "");
+  if (!baseline.contains("comparisons") || !baseline["comparisons"].is_object())
+    throw Error(fmt::format("{}: missing object 'comparisons'", baselinePath));
+  for (const auto& [key, entry] : baseline["comparisons"].items()) {
+    const std::string where = "comparisons." + key;
+    if (!entry.is_object() || !entry.contains("metrics") || !entry["metrics"].is_object())
+      throw Error(fmt::format("{}: {}: missing object 'metrics'", baselinePath, where));
+    OnlyKeys(entry, {"metrics", "width", "height"}, baselinePath, where);
+    for (const auto& [mkey, b] : entry["metrics"].items()) {
+      if (!b.is_object()) throw Error(fmt::format("{}: {}.metrics.{}: must be an object", baselinePath, where, mkey));
+      OnlyKeys(b, {"value", "tolerance", "better", "manual"}, baselinePath, where + ".metrics." + mkey);
+      if (b.contains("manual") && !b["manual"].is_boolean())
+        throw Error(fmt::format("{}: {}.metrics.{}.manual: must be true or false", baselinePath, where, mkey));
+    }
+  }
+}
 
 const std::vector<std::string>& CheckedMetrics() {
   static const std::vector<std::string> k{"mae",     "rmse",    "bias", "max_abs",        "p95_abs",
@@ -82,10 +115,7 @@ CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metri
   const std::string key = ComparisonKey(metrics, metricsPath);
   if (!metrics.contains("regions") || !metrics["regions"].is_object())
     throw Error(fmt::format("{}: missing object 'regions'", metricsPath));
-  if (!baseline.is_object() || !baseline.contains("format") || baseline["format"] != kBaselineFormat)
-    throw Error(fmt::format("{}: 'format' is not \"{}\"", baselinePath, kBaselineFormat));
-  if (!baseline.contains("comparisons") || !baseline["comparisons"].is_object())
-    throw Error(fmt::format("{}: missing object 'comparisons'", baselinePath));
+  ValidateBaseline(baseline, baselinePath);
   const nlohmann::json& comps = baseline["comparisons"];
   if (!comps.contains(key))
     throw Error(fmt::format("{}: comparisons: no entry \"{}\" (for {}); create it with aoval check --update",

@@ -55,7 +55,12 @@ struct CheckResult {
 // "<scene>/<label>" of a metrics JSON; throws ao::Error naming `path` when the keys are missing.
 std::string ComparisonKey(const nlohmann::json& metrics, const std::string& path);
 
-// Checks one metrics JSON against the baseline's entry for its comparison. Throws ao::Error naming
+// Throws ao::Error naming `baselinePath` and the key when `baseline` is not a baseline file of
+// kBaselineFormat: wrong format, missing objects, or a key the format does not define (at any
+// level: a misspelt "tolerence" is refused, not ignored).
+void ValidateBaseline(const nlohmann::json& baseline, const std::string& baselinePath);
+
+// Checks one metrics JSON against the baseline's entry for its comparison (ValidateBaseline first). Throws ao::Error naming
 // the file and key when either file is malformed, the baseline has no entry for the comparison,
 // or a metric the baseline lists is missing from the metrics.
 CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metricsPath, const nlohmann::json& baseline,
