@@ -511,6 +511,11 @@ TEST(CliBadInput, SweepConfigs) {
       {"resolution_zero", R"({"scene": "builtin:plane", "resolution": [0, 4]})", {"resolution"}},
       {"definition", R"({"scene": "builtin:plane", "definition": "exact"})", {"definition"}},
       {"metric", R"({"scene": "builtin:plane", "metric": "psnr"})", {"metric"}},
+      {"directions_fraction", R"({"scene": "builtin:plane", "hbao": {"directions": [2.5]}})",
+       {"hbao.directions", "2.5", "integer"}},
+      {"steps_bool", R"({"scene": "builtin:plane", "hbao": {"steps": [true]}})", {"hbao.steps", "integer"}},
+      {"spp_fraction", R"({"scene": "builtin:plane", "reference": {"spp": [16.5]}})", {"reference.spp", "integer"}},
+      {"resolution_fraction", R"({"scene": "builtin:plane", "resolution": [8.5, 8]})", {": resolution:", "integer"}},
   };
   for (const ManifestCase& c : cases) WriteFile(dir + "/" + c.name + ".json", c.json);
   const std::set<std::string> before = Listing(dir);
@@ -518,8 +523,8 @@ TEST(CliBadInput, SweepConfigs) {
     const AovalResult r = RunAoval({"sweep", dir + "/" + c.name + ".json", "--out", dir + "/out"});
     ExpectRefused(r, c.name, c.name, c.needles, dir, before);
   }
-  // Refused before any work, but the message names the value and not the config (the sweep runner
-  // passes the scene and spp on without the config's name; reported, not fixed here).
+  // Refused before any work, and the message names the config as well as the value: once the
+  // runner passed the scene and the spp on without the config's name.
   const std::vector<ManifestCase> unnamed = {
       {"spp_huge", R"({"scene": "builtin:plane", "reference": {"spp": [1000000000000]}})", {"spp", "1000000000000"}},
       {"converged_huge", R"({"scene": "builtin:plane", "reference": {"converged_spp": 1000000000000}})",
@@ -531,7 +536,7 @@ TEST(CliBadInput, SweepConfigs) {
   const std::set<std::string> withUnnamed = Listing(dir);
   for (const ManifestCase& c : unnamed) {
     const AovalResult r = RunAoval({"sweep", dir + "/" + c.name + ".json", "--out", dir + "/out"});
-    ExpectRefused(r, c.name, c.needles[0], c.needles, dir, withUnnamed);
+    ExpectRefused(r, c.name, c.name + std::string(".json: "), c.needles, dir, withUnnamed);
   }
   // Merge of shard folders that are not sweeps.
   fs::create_directories(dir + "/shard_empty");
@@ -613,10 +618,6 @@ TEST(CliBadInput, BaselinesAndMetrics) {
   const std::set<std::string> withMetric = Listing(dir);
   ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/b_unknown_metric.json"}), "unknown metric",
                 "metrics.json", {"all.rmsd"}, dir, withMetric);
-}
-
-}  // namespace
-}  // namespace ao::test
   // Keys the baseline format does not define, at every level, with and without --update: refused
   // naming the baseline and the key (they were once ignored, a misspelt tolerance silently lost).
   const std::vector<std::pair<std::string, std::string>> unknownKeys = {
@@ -638,3 +639,7 @@ TEST(CliBadInput, BaselinesAndMetrics) {
                   name + ": ", {unknownNeedles[i]}, dir, withUnknown);
     EXPECT_EQ(ReadFile(dir + "/" + name), unknownKeys[i].second) << name << ": --update rewrote a refused baseline";
   }
+}
+
+}  // namespace
+}  // namespace ao::test

@@ -26,6 +26,44 @@ nlohmann::json Config() {
           {"reference", {{"spp", {8, 32}}, {"converged_spp", 256}}}};
 }
 
+// Integer lists take JSON integers only: 2.5 was once read as 2 (get<int> truncates), true as 1,
+// and 2^32 + 2 wrapped to 2. Every refusal names the config file and the key.
+TEST(Sweep, IntegerListsRefuseNonIntegers) {
+  struct Case {
+    const char* section;
+    const char* key;
+    nlohmann::json value;
+  };
+  const std::vector<Case> cases = {
+      {"hbao", "directions", {2.5}},           {"hbao", "directions", {4, 2.0}},
+      {"hbao", "steps", {true}},               {"hbao", "steps", {4294967298LL}},
+      {"reference", "spp", {16.5}},            {"reference", "spp", {-1}},
+      {"", "resolution", {8, 6.5}},            {"hbao", "radius", {true}},
+      {"hbao", "blur", {1}},                   {"hbao", "resolution", {1}},
+      {"reference", "spp", {1LL << 31}},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json bad = Config();
+    (*c.section ? bad[c.section][c.key] : bad[c.key]) = c.value;
+    const std::string key = *c.section ? std::string(c.section) + "." + c.key : std::string(c.key);
+    try {
+      ParseSweepConfig(bad, "dir/c.json");
+      ADD_FAILURE() << key << " = " << c.value.dump() << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("dir/c.json: " + key + ": ", 0), 0u) << e.what();
+    }
+  }
+  nlohmann::json good = Config();
+  good["hbao"]["directions"] = {1, 256};
+  good["reference"]["spp"] = {8, (1LL << 31) - 1};  // the reference's limit, inclusive
+  const SweepConfig c = ParseSweepConfig(good, "c.json");
+  EXPECT_EQ(c.directions, (std::vector<int>{1, 256}));
+  EXPECT_EQ(c.spp, (std::vector<std::int64_t>{8, (std::int64_t(1) << 31) - 1}));
+  // timing values are integers in range, compared before narrowing.
+  good["timing"] = {{"repeats", 4294967297LL}};
+  EXPECT_THROW(ParseSweepConfig(good, "c.json"), Error);
+}
+
 // Records with made-up times and errors: HBAO time = d*s/8 ms, error = 0.2/sqrt(d*s), except the
 // 2d x 8s point (index 2), given error 0.08: slower and worse than 4d x 2s (1 ms, 0.0707).
 // Reference: time = 10 spp ms, error = 0.5/sqrt(spp).

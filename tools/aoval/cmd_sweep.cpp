@@ -112,7 +112,17 @@ int RunSweep(const SweepOptions& o, int threads) {
   const auto [shardIndex, shardCount] = report::ParseShard(o.shard);
   std::optional<std::array<int, 2>> res;
   if (!c.resolution.empty()) res = std::array<int, 2>{c.resolution[0], c.resolution[1]};
-  const ResolvedScene scene = ResolveScene(ManifestFromArgument(c.scene), res);
+  // The config's scene and resolution: a refusal (no such file, too large an image) names the
+  // config too, as ParseSweepConfig's own messages do.
+  const ResolvedScene scene = [&] {
+    try {
+      return ResolveScene(ManifestFromArgument(c.scene), res);
+    } catch (const UsageError&) {
+      throw;
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", o.config, e.what()));
+    }
+  }();
   const RayScene rays(scene.scene, scene.manifest.effects, ViewFrameCentre(scene.scene, scene.camera));
   PrimaryHits hits;
   const GBuffer gbuffer = RenderGBuffer(rays, scene.camera, GBufferOptions{}, &hits);

@@ -6,9 +6,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
+#include <string>
+#include <type_traits>
 
 #include "ao/core/error.h"
 #include "ao/core/run_record.h"
@@ -24,20 +28,46 @@ void OnlyKeys(const nlohmann::json& obj, const std::set<std::string>& allowed, c
     if (!allowed.count(k)) throw Error(fmt::format("{}: {}{}: unknown key", path, where.empty() ? "" : where + ".", k));
 }
 
+// True when `e` holds a T exactly: integer lists take only JSON integers in T's range (2.5 is not
+// truncated to 2, true is not 1), number lists any number, booleans and strings only their own.
+template <class T>
+bool Holds(const nlohmann::json& e) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return e.is_boolean();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return e.is_string();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (e.is_number_unsigned()) return e.get<std::uint64_t>() <= std::uint64_t(std::numeric_limits<T>::max());
+    if (e.is_number_integer()) return e.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+                                      e.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
+    return false;
+  } else {
+    return e.is_number();
+  }
+}
+
+template <class T>
+constexpr const char* KindName() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  else if constexpr (std::is_same_v<T, std::string>) return "a string";
+  else if constexpr (std::is_integral_v<T>) return "an integer";
+  else return "a number";
+}
+
+// obj[key] as a non-empty array of T, else `fallback` when absent. Errors name the config file
+// and the key.
 template <class T>
 std::vector<T> List(const nlohmann::json& obj, const char* key, const std::string& path, const std::string& where,
                     std::vector<T> fallback) {
   if (!obj.contains(key)) return fallback;
   const nlohmann::json& v = obj[key];
-  const std::string name = where + "." + key;
+  const std::string name = where.empty() ? std::string(key) : where + "." + key;
   if (!v.is_array() || v.empty()) throw Error(fmt::format("{}: {}: must be a non-empty array", path, name));
   std::vector<T> out;
   for (const auto& e : v) {
-    try {
-      out.push_back(e.get<T>());
-    } catch (const nlohmann::json::exception&) {
-      throw Error(fmt::format("{}: {}: element {} has the wrong type", path, name, e.dump()));
-    }
+    if (!Holds<T>(e))
+      throw Error(fmt::format("{}: {}: element {} has the wrong type (must be {})", path, name, e.dump(), KindName<T>()));
+    out.push_back(e.get<T>());
   }
   return out;
 }
@@ -197,11 +227,17 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   const nlohmann::json r = j.contains("reference") ? j["reference"] : nlohmann::json::object();
   OnlyKeys(r, {"spp", "converged_spp", "seed"}, path, "reference");
   c.spp = List<std::int64_t>(r, "spp", path, "reference", c.spp);
-  for (std::int64_t v : c.spp)
+  // The reference's own limit (ReferenceSettings::Validate): checked here so the message names the config.
+  constexpr std::int64_t kMaxSpp = (std::int64_t(1) << 31) - 1;
+  for (std::int64_t v : c.spp) {
     if (v < 8) throw Error(fmt::format("{}: reference.spp: {} is below 8 (the reference's replicate count)", path, v));
+    if (v > kMaxSpp) throw Error(fmt::format("{}: reference.spp: {} is above 2^31 - 1 (the reference's limit)", path, v));
+  }
   if (r.contains("converged_spp")) {
-    if (!r["converged_spp"].is_number_integer() || r["converged_spp"].get<std::int64_t>() < 8)
-      throw Error(fmt::format("{}: reference.converged_spp: must be an integer >= 8", path));
+    if (!r["converged_spp"].is_number_integer() || r["converged_spp"].get<std::int64_t>() < 8 ||
+        r["converged_spp"].get<std::int64_t>() > kMaxSpp)
+      throw Error(fmt::format("{}: reference.converged_spp: {} is not an integer in [8, 2^31 - 1]", path,
+                              r["converged_spp"].dump()));
     c.convergedSpp = r["converged_spp"].get<std::int64_t>();
   }
   if (r.contains("seed")) {
@@ -212,9 +248,10 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   OnlyKeys(t, {"warmup", "repeats", "reference_repeats"}, path, "timing");
   auto intIn = [&](const char* key, int& out, int lo, int hi) {
     if (!t.contains(key)) return;
-    if (!t[key].is_number_integer() || t[key].get<int>() < lo || t[key].get<int>() > hi)
+    // Compared as int64: get<int> would wrap 4294967297 to 1.
+    if (!t[key].is_number_integer() || t[key].get<std::int64_t>() < lo || t[key].get<std::int64_t>() > hi)
       throw Error(fmt::format("{}: timing.{}: must be an integer in [{}, {}]", path, key, lo, hi));
-    out = t[key].get<int>();
+    out = int(t[key].get<std::int64_t>());
   };
   intIn("warmup", c.warmup, 0, 100);
   intIn("repeats", c.repeats, 1, 1000);
