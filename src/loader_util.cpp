@@ -1,12 +1,12 @@
 // Helpers shared by the model loaders: the warning line and the repair of bad vertex normals.
 #include "loader_util.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <vector>
-
-#include <fmt/format.h>
 
 namespace ao::loader_detail {
 

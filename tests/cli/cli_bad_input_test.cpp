@@ -511,7 +511,8 @@ TEST(CliBadInput, SweepConfigs) {
       {"resolution_zero", R"({"scene": "builtin:plane", "resolution": [0, 4]})", {"resolution"}},
       {"definition", R"({"scene": "builtin:plane", "definition": "exact"})", {"definition"}},
       {"metric", R"({"scene": "builtin:plane", "metric": "psnr"})", {"metric"}},
-      {"directions_fraction", R"({"scene": "builtin:plane", "hbao": {"directions": [2.5]}})",
+      {"directions_fraction",
+       R"({"scene": "builtin:plane", "hbao": {"directions": [2.5]}})",
        {"hbao.directions", "2.5", "integer"}},
       {"steps_bool", R"({"scene": "builtin:plane", "hbao": {"steps": [true]}})", {"hbao.steps", "integer"}},
       {"spp_fraction", R"({"scene": "builtin:plane", "reference": {"spp": [16.5]}})", {"reference.spp", "integer"}},
@@ -623,9 +624,8 @@ TEST(CliBadInput, BaselinesAndMetrics) {
   const std::vector<std::pair<std::string, std::string>> unknownKeys = {
       {"b_key_top.json", edited([](nlohmann::json& j) { j["comparison"] = nlohmann::json::object(); })},
       {"b_key_entry.json", edited([&](nlohmann::json& j) { j["comparisons"][key]["metric"] = 1; })},
-      {"b_key_metric.json", edited([&](nlohmann::json& j) {
-         j["comparisons"][key]["metrics"]["all.rmse"]["tolerence"] = 0.5;
-       })},
+      {"b_key_metric.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"]["tolerence"] = 0.5; })},
   };
   const std::vector<std::string> unknownNeedles = {"comparison: unknown key", key + ".metric: unknown key",
                                                    key + ".metrics.all.rmse.tolerence: unknown key"};

@@ -103,8 +103,8 @@ TEST(CliPipeline, CompareTakesTheRadiusTheInputsWereMadeWith) {
     EXPECT_EQ(c.code, 0) << c.Describe();
     return c.code == 0 ? ReadJson(json)["settings"]["radius"] : nlohmann::json();
   };
-  EXPECT_EQ(radius({hb, ref}), 0.7);   // REF's aoval:radius wins over TEST's
-  EXPECT_EQ(radius({ref, hb}), 0.45);  // REF's, here from aoval hbao's aoval:settings
+  EXPECT_EQ(radius({hb, ref}), 0.7);    // REF's aoval:radius wins over TEST's
+  EXPECT_EQ(radius({ref, hb}), 0.45);   // REF's, here from aoval hbao's aoval:settings
   EXPECT_EQ(radius({ref, bare}), 0.7);  // TEST's when REF says nothing
   EXPECT_EQ(radius({bare, bare, "--gbuffer", gb}), *gbRadius);
   EXPECT_EQ(radius({bare, bare}), "inf");  // unknown: the band is --max-radius-px wide

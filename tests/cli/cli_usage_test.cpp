@@ -125,9 +125,8 @@ TEST(CliUsage, ErrorsDocTableMatches) {
     std::string w;
     words >> w;  // "aoval"
     while (words >> w) {
-      for (const auto& [from, to] : {std::pair<std::string, std::string>{"DIR", dir},
-                                     {"GB", gb},
-                                     {"DATA", SourceDir() + "/tests/cli/data"}})
+      for (const auto& [from, to] :
+           {std::pair<std::string, std::string>{"DIR", dir}, {"GB", gb}, {"DATA", SourceDir() + "/tests/cli/data"}})
         if (w.rfind(from, 0) == 0) w = to + w.substr(from.size());
       args.push_back(w);
     }

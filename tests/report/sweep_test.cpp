@@ -35,12 +35,10 @@ TEST(Sweep, IntegerListsRefuseNonIntegers) {
     nlohmann::json value;
   };
   const std::vector<Case> cases = {
-      {"hbao", "directions", {2.5}},           {"hbao", "directions", {4, 2.0}},
-      {"hbao", "steps", {true}},               {"hbao", "steps", {4294967298LL}},
-      {"reference", "spp", {16.5}},            {"reference", "spp", {-1}},
-      {"", "resolution", {8, 6.5}},            {"hbao", "radius", {true}},
-      {"hbao", "blur", {1}},                   {"hbao", "resolution", {1}},
-      {"reference", "spp", {1LL << 31}},
+      {"hbao", "directions", {2.5}},     {"hbao", "directions", {4, 2.0}},  {"hbao", "steps", {true}},
+      {"hbao", "steps", {4294967298LL}}, {"reference", "spp", {16.5}},      {"reference", "spp", {-1}},
+      {"", "resolution", {8, 6.5}},      {"hbao", "radius", {true}},        {"hbao", "blur", {1}},
+      {"hbao", "resolution", {1}},       {"reference", "spp", {1LL << 31}},
   };
   for (const Case& c : cases) {
     nlohmann::json bad = Config();

@@ -38,8 +38,9 @@ bool Holds(const nlohmann::json& e) {
     return e.is_string();
   } else if constexpr (std::is_integral_v<T>) {
     if (e.is_number_unsigned()) return e.get<std::uint64_t>() <= std::uint64_t(std::numeric_limits<T>::max());
-    if (e.is_number_integer()) return e.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
-                                      e.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
+    if (e.is_number_integer())
+      return e.get<std::int64_t>() >= std::int64_t(std::numeric_limits<T>::min()) &&
+             e.get<std::int64_t>() <= std::int64_t(std::numeric_limits<T>::max());
     return false;
   } else {
     return e.is_number();
@@ -48,10 +49,14 @@ bool Holds(const nlohmann::json& e) {
 
 template <class T>
 constexpr const char* KindName() {
-  if constexpr (std::is_same_v<T, bool>) return "true or false";
-  else if constexpr (std::is_same_v<T, std::string>) return "a string";
-  else if constexpr (std::is_integral_v<T>) return "an integer";
-  else return "a number";
+  if constexpr (std::is_same_v<T, bool>)
+    return "true or false";
+  else if constexpr (std::is_same_v<T, std::string>)
+    return "a string";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer";
+  else
+    return "a number";
 }
 
 // obj[key] as a non-empty array of T, else `fallback` when absent. Errors name the config file
@@ -66,7 +71,8 @@ std::vector<T> List(const nlohmann::json& obj, const char* key, const std::strin
   std::vector<T> out;
   for (const auto& e : v) {
     if (!Holds<T>(e))
-      throw Error(fmt::format("{}: {}: element {} has the wrong type (must be {})", path, name, e.dump(), KindName<T>()));
+      throw Error(
+          fmt::format("{}: {}: element {} has the wrong type (must be {})", path, name, e.dump(), KindName<T>()));
     out.push_back(e.get<T>());
   }
   return out;
@@ -231,7 +237,8 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   constexpr std::int64_t kMaxSpp = (std::int64_t(1) << 31) - 1;
   for (std::int64_t v : c.spp) {
     if (v < 8) throw Error(fmt::format("{}: reference.spp: {} is below 8 (the reference's replicate count)", path, v));
-    if (v > kMaxSpp) throw Error(fmt::format("{}: reference.spp: {} is above 2^31 - 1 (the reference's limit)", path, v));
+    if (v > kMaxSpp)
+      throw Error(fmt::format("{}: reference.spp: {} is above 2^31 - 1 (the reference's limit)", path, v));
   }
   if (r.contains("converged_spp")) {
     if (!r["converged_spp"].is_number_integer() || r["converged_spp"].get<std::int64_t>() < 8 ||

@@ -60,9 +60,9 @@ std::string ComparisonKey(const nlohmann::json& metrics, const std::string& path
 // level: a misspelt "tolerence" is refused, not ignored).
 void ValidateBaseline(const nlohmann::json& baseline, const std::string& baselinePath);
 
-// Checks one metrics JSON against the baseline's entry for its comparison (ValidateBaseline first). Throws ao::Error naming
-// the file and key when either file is malformed, the baseline has no entry for the comparison,
-// or a metric the baseline lists is missing from the metrics.
+// Checks one metrics JSON against the baseline's entry for its comparison, after ValidateBaseline.
+// Throws ao::Error naming the file and key when either file is malformed, the baseline has no
+// entry for the comparison, or a metric the baseline lists is missing from the metrics.
 CheckResult CheckMetrics(const nlohmann::json& metrics, const std::string& metricsPath, const nlohmann::json& baseline,
                          const std::string& baselinePath);
 
