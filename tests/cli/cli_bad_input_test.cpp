@@ -511,6 +511,12 @@ TEST(CliBadInput, SweepConfigs) {
       {"resolution_zero", R"({"scene": "builtin:plane", "resolution": [0, 4]})", {"resolution"}},
       {"definition", R"({"scene": "builtin:plane", "definition": "exact"})", {"definition"}},
       {"metric", R"({"scene": "builtin:plane", "metric": "psnr"})", {"metric"}},
+      {"directions_fraction",
+       R"({"scene": "builtin:plane", "hbao": {"directions": [2.5]}})",
+       {"hbao.directions", "2.5", "integer"}},
+      {"steps_bool", R"({"scene": "builtin:plane", "hbao": {"steps": [true]}})", {"hbao.steps", "integer"}},
+      {"spp_fraction", R"({"scene": "builtin:plane", "reference": {"spp": [16.5]}})", {"reference.spp", "integer"}},
+      {"resolution_fraction", R"({"scene": "builtin:plane", "resolution": [8.5, 8]})", {": resolution:", "integer"}},
   };
   for (const ManifestCase& c : cases) WriteFile(dir + "/" + c.name + ".json", c.json);
   const std::set<std::string> before = Listing(dir);
@@ -518,8 +524,8 @@ TEST(CliBadInput, SweepConfigs) {
     const AovalResult r = RunAoval({"sweep", dir + "/" + c.name + ".json", "--out", dir + "/out"});
     ExpectRefused(r, c.name, c.name, c.needles, dir, before);
   }
-  // Refused before any work, but the message names the value and not the config (the sweep runner
-  // passes the scene and spp on without the config's name; reported, not fixed here).
+  // Refused before any work, and the message names the config as well as the value: once the
+  // runner passed the scene and the spp on without the config's name.
   const std::vector<ManifestCase> unnamed = {
       {"spp_huge", R"({"scene": "builtin:plane", "reference": {"spp": [1000000000000]}})", {"spp", "1000000000000"}},
       {"converged_huge", R"({"scene": "builtin:plane", "reference": {"converged_spp": 1000000000000}})",
@@ -531,7 +537,7 @@ TEST(CliBadInput, SweepConfigs) {
   const std::set<std::string> withUnnamed = Listing(dir);
   for (const ManifestCase& c : unnamed) {
     const AovalResult r = RunAoval({"sweep", dir + "/" + c.name + ".json", "--out", dir + "/out"});
-    ExpectRefused(r, c.name, c.needles[0], c.needles, dir, withUnnamed);
+    ExpectRefused(r, c.name, c.name + std::string(".json: "), c.needles, dir, withUnnamed);
   }
   // Merge of shard folders that are not sweeps.
   fs::create_directories(dir + "/shard_empty");
@@ -613,6 +619,26 @@ TEST(CliBadInput, BaselinesAndMetrics) {
   const std::set<std::string> withMetric = Listing(dir);
   ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/b_unknown_metric.json"}), "unknown metric",
                 "metrics.json", {"all.rmsd"}, dir, withMetric);
+  // Keys the baseline format does not define, at every level, with and without --update: refused
+  // naming the baseline and the key (they were once ignored, a misspelt tolerance silently lost).
+  const std::vector<std::pair<std::string, std::string>> unknownKeys = {
+      {"b_key_top.json", edited([](nlohmann::json& j) { j["comparison"] = nlohmann::json::object(); })},
+      {"b_key_entry.json", edited([&](nlohmann::json& j) { j["comparisons"][key]["metric"] = 1; })},
+      {"b_key_metric.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"]["tolerence"] = 0.5; })},
+  };
+  const std::vector<std::string> unknownNeedles = {"comparison: unknown key", key + ".metric: unknown key",
+                                                   key + ".metrics.all.rmse.tolerence: unknown key"};
+  for (const auto& [name, text] : unknownKeys) WriteFile(dir + "/" + name, text);
+  const std::set<std::string> withUnknown = Listing(dir);
+  for (std::size_t i = 0; i < unknownKeys.size(); ++i) {
+    const std::string& name = unknownKeys[i].first;
+    ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/" + name}), name, name + ": ", {unknownNeedles[i]},
+                  dir, withUnknown);
+    ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/" + name, "--update"}), name + " --update",
+                  name + ": ", {unknownNeedles[i]}, dir, withUnknown);
+    EXPECT_EQ(ReadFile(dir + "/" + name), unknownKeys[i].second) << name << ": --update rewrote a refused baseline";
+  }
 }
 
 }  // namespace
