@@ -1,16 +1,16 @@
-// Scalar twins of the HBAO kernels: the plain C++ statement of each algorithm, in the same
-// operation order as hbao_simd.cpp so both give bit-identical floats (built with -ffp-contract=off).
+// Scalar twins of the HBAO kernels: the plain C++ statement of each algorithm,
+// in the same operation order as hbao_simd.cpp so both give bit-identical
+// floats (built with -ffp-contract=off).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
+#include "ao_pixel.h"
 #include "hbao_kernels.h"
 
 namespace ao::hbao_detail {
 
 namespace {
-
-std::ptrdiff_t RoundUp16(std::ptrdiff_t v) { return (v + 15) / 16 * 16; }
 
 bool IsGeometry(float z, const std::int32_t* id, std::ptrdiff_t k) {
   return z > 0.0f && z < INFINITY && (id == nullptr || id[k] >= 0);
@@ -23,9 +23,10 @@ float Falloff(const AoKernelArgs& a, float h2) {
     case kFalloffLinear:
       return 1.0f - std::sqrt(h2) * a.invRadius;
     case kFalloffTable: {
-      // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD == scalar). Only called
-      // for valid samples (0 < h2 <= R^2), so i is in [0, n - 2]; the SIMD kernel gathers index 0
-      // on its invalid lanes instead, and discards them.
+      // Piecewise-linear table of 1 - s^p (no pow in the kernels, so SIMD ==
+      // scalar). Only called for valid samples (0 < h2 <= R^2), so i is in [0, n
+      // - 2]; the SIMD kernel gathers index 0 on its invalid lanes instead, and
+      // discards them.
       const float s = MinF(std::sqrt(h2) * a.invRadius, 1.0f);
       const float fi = s * float(a.falloffTableSize - 1);
       const float i0 = MinF(std::floor(fi), float(a.falloffTableSize - 2));
@@ -77,8 +78,9 @@ void TangentRowsScalar(const TangentArgs& a, int j0, int j1) {
       }
       const float rx = a.perspective ? a.kx * float(i) + a.cx : 0.0f;
       const float ry = a.perspective ? a.ky * float(j) + a.cy : 0.0f;
-      // One axis: forward neighbour zf, backward zb; |D|^2 of each one-sided difference; the
-      // backward one wins only when strictly shorter (as the original's forward-first order).
+      // One axis: forward neighbour zf, backward zb; |D|^2 of each one-sided
+      // difference; the backward one wins only when strictly shorter (as the
+      // original's forward-first order).
       auto slope = [&](float zf, bool fValid, float zb, bool bValid, bool horizontal) {
         const float df = zf - z0, db = z0 - zb;
         float lf, lb;
@@ -107,104 +109,72 @@ void TangentRowsScalar(const TangentArgs& a, int j0, int j1) {
   }
 }
 
-// Bavoil, Sainz, Dimitrov 2008 (ShaderX7 "Image-Space Horizon-Based Ambient Occlusion"):
-// A = 1 - (1/2pi) Int_theta [sin h(theta) - sin t(theta)] W dtheta  (eq. 3 with the per-sample
-// attenuation of section 3.3), evaluated per direction by the incremental sum
-// WAO += W(r_k) (sin h_k - sin h_{k-1}) starting from h_0 = t + bias.
-// Texel snapping puts sample k in the slice of its own azimuth theta_k, not theta; its elevation
-// is compared with that slice's tangent, i.e. transported as sin h_k - sin t(theta_k) + sin t(theta).
-// This is exact for planes (an open plane gives exactly A = 1 at bias 0), where the original
-// relies on the angle bias to hide the snapping error.
+// Bavoil, Sainz, Dimitrov 2008 (ShaderX7 "Image-Space Horizon-Based Ambient
+// Occlusion"): A = 1 - (1/2pi) Int_theta [sin h(theta) - sin t(theta)] W dtheta
+// (eq. 3 with the per-sample attenuation of section 3.3), evaluated per
+// direction by the incremental sum WAO += W(r_k) (sin h_k - sin h_{k-1})
+// starting from h_0 = t + bias. Texel snapping puts sample k in the slice of
+// its own azimuth theta_k, not theta; its elevation is compared with that
+// slice's tangent, i.e. transported as sin h_k - sin t(theta_k) + sin t(theta).
+// This is exact for planes (an open plane gives exactly A = 1 at bias 0), where
+// the original relies on the angle bias to hide the snapping error.
 void AoRowsScalar(const AoKernelArgs& a, int y0, int y1) {
   const std::ptrdiff_t stride = a.stride;
   const int nd = a.directions;
-  const std::ptrdiff_t rowLen = RoundUp16(a.width);
-  for (int y = y0; y < y1; ++y) {
-    const int patternRow = y % a.patternSize;
-    const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
-    float* out = a.out + std::ptrdiff_t(y) * a.outStride;
-    std::int64_t rowSteps = 0;
-    for (int x = 0; x < rowLen; ++x) {
-      const std::ptrdiff_t c = row + x;
-      const float depth = a.depth[c];
-      const float radiusPx = MinF(a.perspective ? a.radiusScale / depth : a.radiusScale, a.maxRadiusPx);
-      if (!(x < a.width && depth > 0.0f && radiusPx >= 1.0f)) {
-        out[x] = 1.0f;  // sky, past the width, or a radius under one pixel: nothing to find
-        continue;
-      }
-      // min(Ns, floor(radius)) steps of radius / n pixels.
-      const float nSteps = MinF(float(a.steps), std::floor(radiusPx));
-      const float step = radiusPx / nSteps;
-      const int n = static_cast<int>(nSteps);
-      rowSteps += n;
-      const float rx = a.perspective ? a.kx * float(x) + a.cx : 0.0f;  // ray slope x/depth of P
-      const float ry = a.perspective ? a.ky * float(y) + a.cy : 0.0f;
-      const float zu = a.zu[c], zv = a.zv[c];
-      // dP/du = a_u + r zu, dP/dv = a_v + r zv (TangentArgs).
-      const float tux = a.perspective ? a.kx * depth + rx * zu : a.kx;
-      const float tuy = a.perspective ? ry * zu : 0.0f;
-      const float tuz = -zu;
-      const float tvx = a.perspective ? rx * zv : 0.0f;
-      const float tvy = a.perspective ? a.ky * depth + ry * zv : a.ky;
-      const float tvz = -zv;
-      const float jit = a.jitter[std::ptrdiff_t(patternRow) * a.tableRowLen + x];
-      const float sinEps = MinF(MaxF(depth * a.sinEpsilonPerDepth + a.sinEpsilonBase, kSinEpsilonMin), kSinEpsilonMax);
-      float occlusion = 0.0f;
-      for (int d = 0; d < nd; ++d) {
-        const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + d) * a.tableRowLen + x;
-        const float dc = a.dirCos[t], ds = a.dirSin[t];
-        // Tangent T = dP/du du + dP/dv dv (the tangent angle of eq. 3; Schueler 2005 for the
-        // depth-gradient variant); sin t = T.z / |T| in view space (z towards the eye).
-        const float tx = tux * dc + tvx * ds;
-        const float ty = tuy * dc + tvy * ds;
-        const float tz = tuz * dc + tvz * ds;
-        const float t2 = MaxF(tx * tx + ty * ty + tz * tz, kMinLength2);
-        const float sinT = tz / std::sqrt(t2);
-        const float cosT = std::sqrt(MaxF(1.0f - sinT * sinT, 0.0f));
-        // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
-        float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
-        sinH = MinF(sinH + sinEps, 1.0f);
-        float wao = 0.0f;
-        for (int k = 0; k < n; ++k) {
-          const float r = (float(k) + jit) * step;  // jittered first step, then n equal steps
-          // Snap to the texel whose centre is nearest to the sample (texel-centre snapping).
-          const int ox = static_cast<int>(std::floor(0.5f + r * dc));
-          const int oy = static_cast<int>(std::floor(0.5f + r * ds));
-          const std::ptrdiff_t s = c + std::ptrdiff_t(oy) * stride + ox;
-          const float sd = a.depth[s];
-          const float sg = a.perspective ? sd : 1.0f;
-          // H = S - P rearranged so no large terms cancel: kx (i+o) sg + cx sg - (kx i + cx) g
-          // = kx o sg + (kx i + cx)(sg - g) (perspective; the second term vanishes for ortho).
-          const float dz = sd - depth;
-          const float hx = (a.kx * float(ox)) * sg + rx * dz;
-          const float hy = (a.ky * float(oy)) * sg + ry * dz;
-          const float hz = -dz;
-          const float h2 = hx * hx + hy * hy + hz * hz;
-          const float lenH = std::sqrt(MaxF(h2, kMinLength2));
-          const float fox = float(ox), foy = float(oy);
-          const float qx = tux * fox + tvx * foy;
-          const float qy = tuy * fox + tvy * foy;
-          const float qz = tuz * fox + tvz * foy;
-          const float lenQ = std::sqrt(MaxF(qx * qx + qy * qy + qz * qz, kMinLength2));
-          // sin h_k - sin t_k = H.z/|H| - Q.z/|Q| over one division, then transported to theta.
-          const float elevation = (hz * lenQ - qz * lenH) / (lenH * lenQ) + sinT;
-          const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && elevation > sinH;
-          if (valid) {
-            const float w = Falloff(a, h2);
-            wao = wao + w * (elevation - sinH);
-            sinH = elevation;
-          }
+  ForEachAoPixel(a, y0, y1, [&](const AoPixel& p, std::int64_t& rowSteps) {
+    const AoSteps steps = StepRule(a, p.radiusPx);
+    rowSteps += steps.n;
+    const TangentFrame tf = PixelTangents(a, p);
+    const float jit = PixelJitter(a, p);
+    const float sinEps = PixelEpsilon(a, p.depth);
+    float occlusion = 0.0f;
+    for (int d = 0; d < nd; ++d) {
+      const std::ptrdiff_t t = DirectionIndex(a, p, d);
+      const float dc = a.dirCos[t], ds = a.dirSin[t];
+      // Tangent T = dP/du du + dP/dv dv (the tangent angle of eq. 3; Schueler
+      // 2005 for the depth-gradient variant); sin t = T.z / |T| in view space
+      // (z towards the eye).
+      const float tx = tf.ux * dc + tf.vx * ds;
+      const float ty = tf.uy * dc + tf.vy * ds;
+      const float tz = tf.uz * dc + tf.vz * ds;
+      const float t2 = MaxF(tx * tx + ty * ty + tz * tz, kMinLength2);
+      const float sinT = tz / std::sqrt(t2);
+      const float cosT = std::sqrt(MaxF(1.0f - sinT * sinT, 0.0f));
+      // sin(t + bias) without trigonometry; h0 = t + bias is capped at pi/2.
+      float sinH = sinT >= a.cosBias ? 1.0f : sinT * a.cosBias + cosT * a.sinBias;
+      sinH = MinF(sinH + sinEps, 1.0f);
+      float wao = 0.0f;
+      for (int k = 0; k < steps.n; ++k) {
+        const float r = (float(k) + jit) * steps.stepPx;  // jittered first step, then n equal steps
+        // Snap to the texel whose centre is nearest to the sample (texel-centre
+        // snapping).
+        const int ox = static_cast<int>(std::floor(0.5f + r * dc));
+        const int oy = static_cast<int>(std::floor(0.5f + r * ds));
+        const float sd = a.depth[p.c + std::ptrdiff_t(oy) * stride + ox];
+        const float fox = float(ox), foy = float(oy);
+        const Vec3f h = SampleOffset(a, p, fox, foy, sd);
+        const float h2 = h.x * h.x + h.y * h.y + h.z * h.z;
+        const float lenH = std::sqrt(MaxF(h2, kMinLength2));
+        const Vec3f q = TangentPoint(tf, fox, foy);
+        const float lenQ = std::sqrt(MaxF(q.x * q.x + q.y * q.y + q.z * q.z, kMinLength2));
+        // sin h_k - sin t_k = H.z/|H| - Q.z/|Q| over one division, then
+        // transported to theta.
+        const float elevation = (h.z * lenQ - q.z * lenH) / (lenH * lenQ) + sinT;
+        const bool valid = sd > 0.0f && h2 > 0.0f && h2 <= a.radius2 && elevation > sinH;
+        if (valid) {
+          const float w = Falloff(a, h2);
+          wao = wao + w * (elevation - sinH);
+          sinH = elevation;
         }
-        occlusion = occlusion + wao;
       }
-      const float acc = 1.0f - occlusion / float(nd);
-      out[x] = MinF(MaxF(acc, 0.0f), 1.0f);
+      occlusion = occlusion + wao;
     }
-    if (a.rowSteps != nullptr) a.rowSteps[y] = rowSteps;
-  }
+    return 1.0f - occlusion / float(nd);
+  });
 }
 
-// Joint bilateral upsampling (Kopf, Cohen, Lischinski, Uyttendaele 2007, eq. 2), see hbao.cpp.
+// Joint bilateral upsampling (Kopf, Cohen, Lischinski, Uyttendaele 2007, eq.
+// 2), see hbao.cpp.
 void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1) {
   const std::ptrdiff_t outLen = 2 * RoundUp16(a.lowWidth);
   for (int y = y0; y < y1; ++y) {
@@ -232,13 +202,15 @@ void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1) {
           const float lq = lowL[b][i0 + c], aq = lowA[b][i0 + c];
           const float dd = lq - lp;
           const float ad = std::fabs(dd);
-          if (ad < bestD) {  // the sample closest in log depth, for when every weight vanishes
+          if (ad < bestD) {  // the sample closest in log depth, for when every
+                             // weight vanishes
             bestD = ad;
             nearest = aq;
           }
           const float w = (wx[c] * wy[b]) * RangeWeightScalar(dd * dd);
-          // The reference is the first sample that carries weight, so samples cut off to 0
-          // (across a depth edge) change nothing, not even the rounding of ref + sum / sumW.
+          // The reference is the first sample that carries weight, so samples
+          // cut off to 0 (across a depth edge) change nothing, not even the
+          // rounding of ref + sum / sumW.
           if (!haveRef && w > 0.0f) {
             ref = aq;
             haveRef = true;
@@ -247,17 +219,19 @@ void UpsampleRowsScalar(const UpsampleArgs& a, int y0, int y1) {
           sumWa = sumWa + w * (aq - ref);
         }
       }
-      float v = nearest + 0.0f;  // + 0 turns a -0 input into +0, so Max(v, 0) has no signed-zero tie
+      float v = nearest + 0.0f;                              // + 0 turns a -0 input into +0, so Max(v, 0)
+                                                             // has no signed-zero tie
       if (haveRef && sumW > 1e-20f) v = ref + sumWa / sumW;  // 1e-20: far above denormals
       out[x] = MinF(MaxF(v, 0.0f), 1.0f);
     }
   }
 }
 
-// Cross-bilateral blur, one axis: out = a0 + sum_o w_o (a_o - a0) / (1 + sum_o w_o), o = -r..-1,
-// 1..r in this order, with w_o = spatial(o) range(L_o, L_0) (the depth-aware Gaussian of the HBAO
-// paper's section 4, RangeWeightScalar). Written as a0 + weighted differences so a constant image
-// stays exactly constant.
+// Cross-bilateral blur, one axis: out = a0 + sum_o w_o (a_o - a0) / (1 + sum_o
+// w_o), o = -r..-1, 1..r in this order, with w_o = spatial(o) range(L_o, L_0)
+// (the depth-aware Gaussian of the HBAO paper's section 4, RangeWeightScalar).
+// Written as a0 + weighted differences so a constant image stays exactly
+// constant.
 namespace {
 float BlurPixel(const BlurKernelArgs& a, std::ptrdiff_t c, std::ptrdiff_t step) {
   const float lp = a.guide[c];
