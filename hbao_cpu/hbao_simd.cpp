@@ -1,6 +1,7 @@
-// Highway 1.0.3 dynamic-dispatch kernels of the HBAO pipeline (prepare, tangents, AO, joint
-// bilateral upsampling, cross-bilateral blur): one lane per pixel, the same operations in the same
-// order as the scalar twins in hbao_scalar.cpp (declared exact: no MulAdd, no Approximate*,
+// Highway 1.0.3 dynamic-dispatch kernels of the HBAO pipeline (prepare,
+// tangents, AO, joint bilateral upsampling, cross-bilateral blur): one lane per
+// pixel, the same operations in the same order as the scalar twins in
+// hbao_scalar.cpp (declared exact: no MulAdd, no Approximate*,
 // -ffp-contract=off), so every target gives bit-identical floats.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "hbao_simd.cpp"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "ao_pixel-inl.h"
 #include "hbao_kernels.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -18,11 +20,11 @@ namespace ao::hbao_detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-std::ptrdiff_t RoundUp16(std::ptrdiff_t v) { return (v + 15) / 16 * 16; }
+// --- shared helpers (twins in hbao_kernels.h)
+// ----------------------------------------------
 
-// --- shared helpers (twins in hbao_kernels.h) ----------------------------------------------
-
-// RangeWeightScalar: Schraudolph's exp as integer bit arithmetic, 0 beyond the cutoff.
+// RangeWeightScalar: Schraudolph's exp as integer bit arithmetic, 0 beyond the
+// cutoff.
 template <class D, class V>
 HWY_INLINE V RangeWeight(D d, V t) {
   const hn::RebindToUnsigned<D> du;
@@ -31,7 +33,8 @@ HWY_INLINE V RangeWeight(D d, V t) {
   return hn::IfThenElseZero(hn::Le(t, hn::Set(d, kRangeCutoff)), hn::BitCast(d, bits));
 }
 
-// LnScalar, lane by lane (garbage but no trap on non-geometry lanes, which callers discard).
+// LnScalar, lane by lane (garbage but no trap on non-geometry lanes, which
+// callers discard).
 template <class D, class V>
 HWY_INLINE V Ln(D d, V z) {
   const hn::RebindToUnsigned<D> du;
@@ -52,7 +55,8 @@ HWY_INLINE V Ln(D d, V z) {
   return hn::Add(hn::Mul(hn::ConvertTo(d, e), hn::Set(d, kLn2)), hn::Mul(hn::Add(u, u), p));
 }
 
-// --- prepare ----------------------------------------------------------------------------------
+// --- prepare
+// ----------------------------------------------------------------------------------
 
 template <class D, class V, class VI>
 HWY_INLINE auto Geometry(D d, V z, VI id, bool haveId) {
@@ -77,7 +81,8 @@ HWY_INLINE void GuideSpan(D d, const PrepareArgs& a, const float* depth, const s
   }
 }
 
-// AO-resolution depth (and low guide) of AO columns [i0, i1) from full-res columns scale * i.
+// AO-resolution depth (and low guide) of AO columns [i0, i1) from full-res
+// columns scale * i.
 template <class D>
 HWY_INLINE void AoDepthSpan(D d, const PrepareArgs& a, const float* depth, const std::int32_t* id, float* out,
                             float* lowG, int i0, int i1) {
@@ -116,22 +121,26 @@ void PrepareRows(const PrepareArgs& a, int y0, int y1) {
       float* g = a.guide + std::ptrdiff_t(y) * a.guideStride;
       const int full = a.width / n * n;
       GuideSpan(d, a, depth, id, g, 0, full);
-      GuideSpan(d1, a, depth, id, g, full, a.width);  // 1.0.3 has no StoreN: finish lane by lane
+      GuideSpan(d1, a, depth, id, g, full,
+                a.width);  // 1.0.3 has no StoreN: finish lane by lane
     }
     if (y % a.scale != 0 || (a.aoDepth == nullptr && a.lowGuide == nullptr)) continue;
     const std::ptrdiff_t rowAo = std::ptrdiff_t(y / a.scale) * a.aoStride;
     float* aoDepth = a.aoDepth != nullptr ? a.aoDepth + rowAo : nullptr;
     float* lowG = a.lowGuide != nullptr ? a.lowGuide + rowAo : nullptr;
-    // Interleaved loads read 2 n full-res floats: stop where they would pass the row's end.
+    // Interleaved loads read 2 n full-res floats: stop where they would pass
+    // the row's end.
     const int full = a.scale == 2 ? std::max(0, a.width / (2 * n) * n) : a.aoWidth / n * n;
     AoDepthSpan(d, a, depth, id, aoDepth, lowG, 0, full);
     AoDepthSpan(d1, a, depth, id, aoDepth, lowG, full, a.aoWidth);
   }
 }
 
-// --- tangents -----------------------------------------------------------------------------------
+// --- tangents
+// -----------------------------------------------------------------------------------
 
-// See TangentRowsScalar: the slope of one axis from its forward (zf) and backward (zb) neighbour.
+// See TangentRowsScalar: the slope of one axis from its forward (zf) and
+// backward (zb) neighbour.
 template <bool kPerspective, class V, class M>
 HWY_INLINE V Slope(V z0, V zf, M fValid, V zb, M bValid, V k, V along, V across) {
   const V df = hn::Sub(zf, z0), db = hn::Sub(z0, zb);
@@ -193,10 +202,12 @@ void TangentRows(const TangentArgs& a, int j0, int j1) {
     TangentRowsT<false>(a, j0, j1);
 }
 
-// --- AO -------------------------------------------------------------------------------------------
+// --- AO
+// -------------------------------------------------------------------------------------------
 
-// `valid` marks the lanes whose W is used (0 < h2 <= R^2); the table gather reads index 0 on the
-// others, so it stays in range whatever h2 holds there (Inf, NaN), on any target.
+// `valid` marks the lanes whose W is used (0 < h2 <= R^2); the table gather
+// reads index 0 on the others, so it stays in range whatever h2 holds there
+// (Inf, NaN), on any target.
 template <int kFalloff, class D, class V, class M>
 HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2, M valid) {
   switch (kFalloff) {
@@ -221,123 +232,65 @@ HWY_INLINE V Falloff(D d, const AoKernelArgs& a, V h2, M valid) {
   }
 }
 
-// See AoRowsScalar for the equations (Bavoil, Sainz, Dimitrov 2008, eq. 3 and section 3.3).
-// Instantiated per projection and falloff so the inner loop has no data-independent branches.
+// See AoRowsScalar for the equations (Bavoil, Sainz, Dimitrov 2008, eq. 3 and
+// section 3.3). Instantiated per projection and falloff so the inner loop has
+// no data-independent branches.
 template <bool kPerspective, int kFalloff>
 void AoRowsT(const AoKernelArgs& a, int y0, int y1) {
-  const hn::ScalableTag<float> d;
-  const hn::RebindToSigned<decltype(d)> di;
+  using DF = hn::ScalableTag<float>;
+  const DF d;
   using V = hn::Vec<decltype(d)>;
-  const int lanes = int(hn::Lanes(d));
-  const std::ptrdiff_t stride = a.stride;
-  const std::ptrdiff_t rowLen = RoundUp16(a.width);
-  const int nd = a.directions;
-  const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), half = hn::Set(d, 0.5f);
+  const AoConsts<DF> k(d, a);
+  const V one = k.one, zero = k.zero, half = k.half, minLen2 = k.minLen2;
   const V cosB = hn::Set(d, a.cosBias), sinB = hn::Set(d, a.sinBias);
-  const V epsBase = hn::Set(d, a.sinEpsilonBase), epsPerDepth = hn::Set(d, a.sinEpsilonPerDepth);
-  const V epsMin = hn::Set(d, kSinEpsilonMin), epsMax = hn::Set(d, kSinEpsilonMax);
-  const V minLen2 = hn::Set(d, kMinLength2);
   const V radius2 = hn::Set(d, a.radius2);
-  const V radiusScale = hn::Set(d, a.radiusScale), maxRadius = hn::Set(d, a.maxRadiusPx);
-  const V stepsV = hn::Set(d, float(a.steps));
-  const auto strideV = hn::Set(di, std::int32_t(stride));
-  // Sample offsets reach at most maxRadiusPx + 1 pixels (and rows) from the pixel (AoKernelArgs).
-  const double maxOffset = (double(a.maxRadiusPx) + 2.0) * double(stride + 1);
-  const bool smallIndex = maxOffset < double(1 << 22);
-  const V strideF = hn::Set(d, float(stride)), magic = hn::Set(d, 12582912.0f);  // 1.5 * 2^23
-  const auto magicBits = hn::Set(di, 0x4B400000), iota = hn::Iota(di, 0);
-  const auto widthV = hn::Set(di, a.width);
-  const V kx = hn::Set(d, a.kx), kcx = hn::Set(d, a.cx), ky = hn::Set(d, a.ky), kcy = hn::Set(d, a.cy);
-  for (int y = y0; y < y1; ++y) {
-    const int patternRow = y % a.patternSize;
-    const std::ptrdiff_t row = std::ptrdiff_t(y) * stride;
-    float* out = a.out + std::ptrdiff_t(y) * a.outStride;
-    const V ry = kPerspective ? hn::Add(hn::Mul(ky, hn::Set(d, float(y))), kcy) : zero;
-    std::int64_t rowSteps = 0;
-    for (std::ptrdiff_t x = 0; x < rowLen; x += lanes) {
-      const std::ptrdiff_t c = row + x;
-      const auto xi = hn::Add(hn::Iota(di, 0), hn::Set(di, std::int32_t(x)));
-      const V depth = hn::LoadU(d, a.depth + c);
-      const V radiusPx = hn::Min(kPerspective ? hn::Div(radiusScale, depth) : radiusScale, maxRadius);
-      const auto active =
-          hn::And(hn::And(hn::RebindMask(d, hn::Lt(xi, widthV)), hn::Gt(depth, zero)), hn::Ge(radiusPx, one));
-      if (hn::AllFalse(d, active)) {
-        hn::StoreU(one, d, out + x);
-        continue;
+  const int nd = a.directions;
+  ForEachAoVector<kPerspective>(d, a, k, y0, y1, [&](const AoLanes<DF>& p, std::int64_t& rowSteps) {
+    const AoStepsV<DF> steps = StepRule(d, k, p);
+    rowSteps += steps.total;
+    const TangentFrameV<DF> tf = PixelTangents<kPerspective>(d, a, k, p);
+    const V jit = PixelJitter(d, a, p);
+    const V eps = PixelEpsilon(k, p.depth);
+    const float* base = a.depth + p.c;
+    V occlusion = zero;
+    for (int dir = 0; dir < nd; ++dir) {
+      const std::ptrdiff_t t = DirectionIndex(a, p, dir);
+      const V dc = hn::LoadU(d, a.dirCos + t), ds = hn::LoadU(d, a.dirSin + t);
+      const V tx = hn::Add(hn::Mul(tf.ux, dc), hn::Mul(tf.vx, ds));
+      const V ty = hn::Add(hn::Mul(tf.uy, dc), hn::Mul(tf.vy, ds));
+      const V tz = hn::Add(hn::Mul(tf.uz, dc), hn::Mul(tf.vz, ds));
+      const V t2 = hn::Max(hn::Add(hn::Add(hn::Mul(tx, tx), hn::Mul(ty, ty)), hn::Mul(tz, tz)), minLen2);
+      const V sinT = hn::Div(tz, hn::Sqrt(t2));
+      const V cosT = hn::Sqrt(hn::Max(hn::Sub(one, hn::Mul(sinT, sinT)), zero));
+      V sinH = hn::IfThenElse(hn::Ge(sinT, cosB), one, hn::Add(hn::Mul(sinT, cosB), hn::Mul(cosT, sinB)));
+      sinH = hn::Min(hn::Add(sinH, eps), one);
+      V wao = zero;
+      for (int s = 0; s < steps.maxSteps; ++s) {
+        const V fk = hn::Set(d, float(s));
+        const V r = hn::Mul(hn::Add(hn::Min(fk, steps.lastStep), jit),
+                            steps.stepPx);  // within the apron
+        // The twin's float(int(floor(.))): Floor gives the integer as a
+        // float already.
+        const V fox = hn::Floor(hn::Add(half, hn::Mul(r, dc)));
+        const V foy = hn::Floor(hn::Add(half, hn::Mul(r, ds)));
+        const V sd = hn::GatherIndex(d, base, SampleIndex(d, k, fox, foy));
+        const Vec3V<DF> h = SampleOffset<kPerspective>(k, p, fox, foy, sd);
+        const V h2 = Length2(h);
+        const V lenH = hn::Sqrt(hn::Max(h2, minLen2));
+        const Vec3V<DF> q = TangentPoint(tf, fox, foy);
+        const V lenQ = hn::Sqrt(hn::Max(Length2(q), minLen2));
+        const V elevation =
+            hn::Add(hn::Div(hn::Sub(hn::Mul(h.z, lenQ), hn::Mul(q.z, lenH)), hn::Mul(lenH, lenQ)), sinT);
+        const auto valid = hn::And(hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)), hn::Lt(fk, steps.nSteps)),
+                                   hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
+        const V w = Falloff<kFalloff>(d, a, h2, valid);
+        wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(elevation, sinH))), wao);
+        sinH = hn::IfThenElse(valid, elevation, sinH);
       }
-      // min(Ns, floor(radius)) steps of radius / n pixels (1 on idle lanes, which never sample).
-      const V nSteps = hn::IfThenElse(active, hn::Min(stepsV, hn::Floor(radiusPx)), one);
-      const V lastStep = hn::Sub(nSteps, one);  // lanes past their n repeat their last offset, masked
-      const V step = hn::IfThenElseZero(active, hn::Div(radiusPx, nSteps));
-      const auto nInt = hn::IfThenElseZero(hn::RebindMask(di, active), hn::ConvertTo(di, nSteps));
-      rowSteps += hn::GetLane(hn::SumOfLanes(di, nInt));
-      const int maxSteps = hn::GetLane(hn::MaxOfLanes(di, nInt));
-      const V rx = kPerspective ? hn::Add(hn::Mul(kx, hn::ConvertTo(d, xi)), kcx) : zero;
-      const V zu = hn::LoadU(d, a.zu + c), zv = hn::LoadU(d, a.zv + c);
-      const V tux = kPerspective ? hn::Add(hn::Mul(kx, depth), hn::Mul(rx, zu)) : kx;
-      const V tuy = kPerspective ? hn::Mul(ry, zu) : zero;
-      const V tuz = hn::Neg(zu);
-      const V tvx = kPerspective ? hn::Mul(rx, zv) : zero;
-      const V tvy = kPerspective ? hn::Add(hn::Mul(ky, depth), hn::Mul(ry, zv)) : ky;
-      const V tvz = hn::Neg(zv);
-      const V jit = hn::LoadU(d, a.jitter + std::ptrdiff_t(patternRow) * a.tableRowLen + x);
-      const V eps = hn::Min(hn::Max(hn::Add(hn::Mul(depth, epsPerDepth), epsBase), epsMin), epsMax);
-      const float* base = a.depth + c;
-      V occlusion = zero;
-      for (int dir = 0; dir < nd; ++dir) {
-        const std::ptrdiff_t t = (std::ptrdiff_t(patternRow) * nd + dir) * a.tableRowLen + x;
-        const V dc = hn::LoadU(d, a.dirCos + t), ds = hn::LoadU(d, a.dirSin + t);
-        const V tx = hn::Add(hn::Mul(tux, dc), hn::Mul(tvx, ds));
-        const V ty = hn::Add(hn::Mul(tuy, dc), hn::Mul(tvy, ds));
-        const V tz = hn::Add(hn::Mul(tuz, dc), hn::Mul(tvz, ds));
-        const V t2 = hn::Max(hn::Add(hn::Add(hn::Mul(tx, tx), hn::Mul(ty, ty)), hn::Mul(tz, tz)), minLen2);
-        const V sinT = hn::Div(tz, hn::Sqrt(t2));
-        const V cosT = hn::Sqrt(hn::Max(hn::Sub(one, hn::Mul(sinT, sinT)), zero));
-        V sinH = hn::IfThenElse(hn::Ge(sinT, cosB), one, hn::Add(hn::Mul(sinT, cosB), hn::Mul(cosT, sinB)));
-        sinH = hn::Min(hn::Add(sinH, eps), one);
-        V wao = zero;
-        for (int k = 0; k < maxSteps; ++k) {
-          const V fk = hn::Set(d, float(k));
-          const V r = hn::Mul(hn::Add(hn::Min(fk, lastStep), jit), step);  // within the apron
-          // The twin's float(int(floor(.))): Floor gives the integer as a float already.
-          const V fox = hn::Floor(hn::Add(half, hn::Mul(r, dc)));
-          const V foy = hn::Floor(hn::Add(half, hn::Mul(r, ds)));
-          hn::Vec<decltype(di)> idx;
-          if (smallIndex) {  // oy * stride + ox is an integer float below 2^22: its bits past 1.5 * 2^23
-            const V fidx = hn::Add(hn::Add(hn::Mul(foy, strideF), fox), magic);
-            idx = hn::Add(hn::Sub(hn::BitCast(di, fidx), magicBits), iota);
-          } else {
-            idx = hn::Add(hn::Add(hn::Mul(hn::ConvertTo(di, foy), strideV), hn::ConvertTo(di, fox)), iota);
-          }
-          const V sd = hn::GatherIndex(d, base, idx);
-          const V sg = kPerspective ? sd : one;
-          const V dz = hn::Sub(sd, depth);
-          const V hx = hn::Add(hn::Mul(hn::Mul(kx, fox), sg), hn::Mul(rx, dz));
-          const V hy = hn::Add(hn::Mul(hn::Mul(ky, foy), sg), hn::Mul(ry, dz));
-          const V hz = hn::Neg(dz);
-          const V h2 = hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz));
-          const V lenH = hn::Sqrt(hn::Max(h2, minLen2));
-          const V qx = hn::Add(hn::Mul(tux, fox), hn::Mul(tvx, foy));
-          const V qy = hn::Add(hn::Mul(tuy, fox), hn::Mul(tvy, foy));
-          const V qz = hn::Add(hn::Mul(tuz, fox), hn::Mul(tvz, foy));
-          const V lenQ =
-              hn::Sqrt(hn::Max(hn::Add(hn::Add(hn::Mul(qx, qx), hn::Mul(qy, qy)), hn::Mul(qz, qz)), minLen2));
-          const V elevation =
-              hn::Add(hn::Div(hn::Sub(hn::Mul(hz, lenQ), hn::Mul(qz, lenH)), hn::Mul(lenH, lenQ)), sinT);
-          const auto valid = hn::And(hn::And(hn::And(hn::Gt(sd, zero), hn::Gt(h2, zero)), hn::Lt(fk, nSteps)),
-                                     hn::And(hn::Le(h2, radius2), hn::Gt(elevation, sinH)));
-          const V w = Falloff<kFalloff>(d, a, h2, valid);
-          wao = hn::IfThenElse(valid, hn::Add(wao, hn::Mul(w, hn::Sub(elevation, sinH))), wao);
-          sinH = hn::IfThenElse(valid, elevation, sinH);
-        }
-        occlusion = hn::Add(occlusion, wao);
-      }
-      const V acc = hn::Sub(one, hn::Div(occlusion, hn::Set(d, float(nd))));
-      const V clamped = hn::Min(hn::Max(acc, zero), one);
-      hn::StoreU(hn::IfThenElse(active, clamped, one), d, out + x);
+      occlusion = hn::Add(occlusion, wao);
     }
-    if (a.rowSteps != nullptr) a.rowSteps[y] = rowSteps;
-  }
+    return hn::Sub(one, hn::Div(occlusion, hn::Set(d, float(nd))));
+  });
 }
 
 void AoRows(const AoKernelArgs& a, int y0, int y1) {
@@ -361,11 +314,13 @@ void AoRows(const AoKernelArgs& a, int y0, int y1) {
   }
 }
 
-// --- joint bilateral upsampling -------------------------------------------------------------------
+// --- joint bilateral upsampling
+// -------------------------------------------------------------------
 
-// One output lane set of UpsampleRowsScalar: samples q00, q10, q01, q11 in that order. Samples
-// whose spatial weight is 0 (kRight / kBottom false) only take part in the nearest-depth fallback:
-// adding their weight 0 and 0 * (a - ref) changes no bit of the sums (which are never -0).
+// One output lane set of UpsampleRowsScalar: samples q00, q10, q01, q11 in that
+// order. Samples whose spatial weight is 0 (kRight / kBottom false) only take
+// part in the nearest-depth fallback: adding their weight 0 and 0 * (a - ref)
+// changes no bit of the sums (which are never -0).
 template <bool kRight, bool kBottom, class D, class V>
 HWY_INLINE V Jbu(D d, V lp, const V* aq, const V* lq, const V* spatial) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
@@ -407,7 +362,8 @@ void UpsampleRow(const UpsampleArgs& a, int y) {
   const float* l1 = a.lowGuide + std::ptrdiff_t(j1) * a.lowStride;
   const float* guide = a.guide + std::ptrdiff_t(y) * a.stride;
   float* out = a.out + std::ptrdiff_t(y) * a.stride;
-  // Spatial weights wx * wy of the twin, as it rounds them: even columns wx = (1, 0), odd (0.5, 0.5).
+  // Spatial weights wx * wy of the twin, as it rounds them: even columns wx =
+  // (1, 0), odd (0.5, 0.5).
   const V spEven[4] = {hn::Set(d, 1.0f * (1.0f - fy)), hn::Zero(d), hn::Set(d, 1.0f * fy), hn::Zero(d)};
   const V spOdd[4] = {hn::Set(d, 0.5f * (1.0f - fy)), hn::Set(d, 0.5f * (1.0f - fy)), hn::Set(d, 0.5f * fy),
                       hn::Set(d, 0.5f * fy)};
@@ -438,10 +394,12 @@ void UpsampleRows(const UpsampleArgs& a, int y0, int y1) {
   }
 }
 
-// --- cross-bilateral blur -----------------------------------------------------------------------
-// Each pair (p, p + o) has one weight spatial(o) range(L_p, L_{p+o}) (symmetric: the square of
-// L_q - L_p and of L_p - L_q is the same float), computed once into `scratch` and read by both
-// pixels; the sums then run in the twin's order o = -r..-1, 1..r.
+// --- cross-bilateral blur
+// ----------------------------------------------------------------------- Each
+// pair (p, p + o) has one weight spatial(o) range(L_p, L_{p+o}) (symmetric: the
+// square of L_q - L_p and of L_p - L_q is the same float), computed once into
+// `scratch` and read by both pixels; the sums then run in the twin's order o =
+// -r..-1, 1..r.
 
 template <class D, class V>
 HWY_INLINE V PairWeight(D d, V lNear, V lFar, V spatial) {
@@ -449,7 +407,8 @@ HWY_INLINE V PairWeight(D d, V lNear, V lFar, V spatial) {
   return hn::Mul(spatial, RangeWeight(d, hn::Mul(dd, dd)));
 }
 
-// kR > 0: the radius as a constant (the seed's 7), so the tap loops unroll; 0: a.radius.
+// kR > 0: the radius as a constant (the seed's 7), so the tap loops unroll; 0:
+// a.radius.
 template <int kR>
 void BlurXRowsT(const BlurKernelArgs& a, int y0, int y1, float* scratch) {
   const hn::ScalableTag<float> d;
@@ -501,12 +460,14 @@ void BlurYBlockT(const BlurKernelArgs& a, int y0, int y1, int x0, int x1, float*
   const int r = kR > 0 ? kR : a.radius, slots = r + 1;
   const std::ptrdiff_t stride = a.stride;
   const V one = hn::Set(d, 1.0f), zero = hn::Zero(d), sky = hn::Set(d, kGuideSky);
-  // Ring of r + 1 rows of pair weights: slot(y) holds R_o(x, y) = weight of ((x, y), (x, y + o)).
+  // Ring of r + 1 rows of pair weights: slot(y) holds R_o(x, y) = weight of
+  // ((x, y), (x, y + o)).
   auto ring = [&](int yy, int o) {
     const int slot = ((yy % slots) + slots) % slots;
     return scratch + (std::ptrdiff_t(slot) * r + (o - 1)) * kBlurStrip;  // indexed by x - x0
   };
-  const float* back[64];  // per row: R_o(., y - o) and R_o(., y), o = 1..r (r <= 64, hbao.h)
+  const float* back[64];  // per row: R_o(., y - o) and R_o(., y), o = 1..r (r <=
+                          // 64, hbao.h)
   const float* fwd[64];
   for (int yy = y0 - r; yy < y1; ++yy) {
     const float* g = a.guide + std::ptrdiff_t(yy) * stride;
@@ -541,7 +502,8 @@ void BlurYBlockT(const BlurKernelArgs& a, int y0, int y1, int x0, int x1, float*
       const V result = hn::IfThenElse(hn::Lt(hn::LoadU(d, g + x), sky), v, one);
       if (x + n <= a.width) {
         hn::StoreU(result, d, out + x);
-      } else if (x < a.width) {  // the dense row ends inside this vector: no StoreN in 1.0.3
+      } else if (x < a.width) {  // the dense row ends inside this vector: no
+                                 // StoreN in 1.0.3
         float tmp[16];           // at most 16 lanes (AVX-512)
         hn::StoreU(result, d, tmp);
         std::memcpy(out + x, tmp, sizeof(float) * std::size_t(a.width - x));
