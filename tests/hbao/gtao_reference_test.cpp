@@ -11,11 +11,8 @@
 #include <limits>
 #include <utility>
 
-#include "ao/core/builtin.h"
 #include "ao/hbao/hbao.h"
-#include "ao/reference/gbuffer_render.h"
-#include "ao/reference/ray_scene.h"
-#include "ao/reference/reference.h"
+#include "heightfield_reference.h"
 
 namespace ao {
 namespace {
@@ -24,27 +21,15 @@ TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
   // The terrain spans [-2, 2]^2 and the camera frames exactly that square: nothing off-screen,
   // so GTAO runs with the `unoccluded` policy (nothing beyond the edge). Amplitude 0.83 (the
   // builtin's 0.37 leaves the cosine-weighted A at 0.97: too open to test anything).
-  const BuiltinScene b = MakeBuiltin("heightfield", {{"size", 2.0}, {"grid", 96.0}, {"amplitude", 0.83}});
-  Camera cam = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
-  cam.projection = Projection::kOrthographic;
-  cam.orthoHeight = 4.0;
-  cam.width = 96;
-  cam.height = 96;
-  const RayScene rays(b.scene, EffectsSpec{}, ViewFrameCentre(b.scene, cam));
-  PrimaryHits hits;
-  const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
-
-  ReferenceSettings rs;
-  rs.definition.weighting = Weighting::kCosine;
-  rs.definition.radiusWorld = 1.0;
-  rs.definition.falloff = Falloff{};
-  rs.definition.angleBiasRad = 0.0;
-  // Per-pixel standard error <= 0.003: reference noise adds at most ~0.8 * 0.003 = 0.0024 to the
-  // mean |dA| below (E|N(0, s)| = 0.8 s).
-  rs.stderrTarget = 0.003;
-  rs.spp = 1 << 16;
-  rs.seed = 1;
-  const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
+  test::HeightfieldReferenceSpec spec;
+  spec.pixels = 96;
+  spec.amplitude = 0.83;
+  spec.weighting = Weighting::kCosine;
+  // Per-pixel standard error <= 0.003 (the spec's default): reference noise adds at most
+  // ~0.8 * 0.003 = 0.0024 to the mean |dA| below (E|N(0, s)| = 0.8 s).
+  const test::HeightfieldReference h = test::MakeHeightfieldReference(spec);
+  const GBuffer& g = h.g;
+  const ReferenceResult& ref = h.ref;
 
   // R = 1 is 24 pixels here and GTAO takes at most floor(24) steps per side (hbao.h).
   // Tolerance of the converged run: the reference's noise, 0.8 x its mean standard error (E|N(0,
@@ -74,18 +59,9 @@ TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
       s.blurRadius = 0;
       s.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
       const HbaoResult r = RunHbao(g, s);
-      double sumAbs = 0.0, meanRef = 0.0;
-      int n = 0;
-      for (int y = 0; y < cam.height; ++y)
-        for (int x = 0; x < cam.width; ++x) {
-          if (g.IsSky(x, y)) continue;
-          sumAbs += std::abs(double(r.rawAccessibility(x, y)) - ref.image.accessibility(x, y));
-          meanRef += ref.image.accessibility(x, y);
-          ++n;
-        }
-      ASSERT_GT(n, cam.width * cam.height / 2);
-      const double meanAbs = sumAbs / n;
-      meanRef /= n;
+      const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);
+      ASSERT_GT(dist.n, h.cam.width * h.cam.height / 2);
+      const double meanAbs = dist.meanAbs, meanRef = dist.meanRef;
       if (std::getenv("AO_HBAO_VERBOSE"))
         std::printf(
             "gtao reference heightfield %s %2d x %2d: mean |dA| %.5f (mean reference A %.4f, mean stderr %.4f)\n",

@@ -12,12 +12,9 @@
 #include <optional>
 #include <vector>
 
-#include "ao/core/builtin.h"
 #include "ao/hbao/hbao.h"
-#include "ao/reference/gbuffer_render.h"
-#include "ao/reference/ray_scene.h"
-#include "ao/reference/reference.h"
 #include "hbao_scenes.h"
+#include "heightfield_reference.h"
 
 namespace ao {
 namespace {
@@ -209,24 +206,17 @@ TEST(HbaoOffscreen, DefaultNeverInventsOcclusionOnAFloorLeavingTheScreen) {
 // (The blur does not lower the per-pixel RMSE here: 0.0141 against 0.0100 without it, because the
 // 15x15 kernel smooths the terrain's own detail at 96x96: the budget's filtering term.)
 TEST(HbaoPipeline, DefaultPipelineWithinDerivedBoundOfReference) {
-  const BuiltinScene b = MakeBuiltin("heightfield", {{"size", 2.0}, {"grid", 96.0}});
-  Camera cam = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
-  cam.projection = Projection::kOrthographic;
-  cam.orthoHeight = 4.0;
-  cam.width = 96;
-  cam.height = 96;
-  const RayScene rays(b.scene, EffectsSpec{}, ViewFrameCentre(b.scene, cam));
-  PrimaryHits hits;
-  const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
-  ReferenceSettings rs;
-  rs.definition.weighting = Weighting::kUniform;
-  rs.definition.radiusWorld = 0.5;  // 12 px at 96 px / 4 units: HBAO's 6 half-res steps are 1 px apart
-  rs.definition.falloff = Falloff{};
-  rs.definition.angleBiasRad = 0.0;
-  rs.stderrTarget = 0.01;
-  rs.spp = 1 << 14;
-  rs.seed = 3;
-  const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
+  test::HeightfieldReferenceSpec spec;
+  spec.pixels = 96;
+  spec.weighting = Weighting::kUniform;
+  spec.radiusWorld = 0.5;  // 12 px at 96 px / 4 units: HBAO's 6 half-res steps are 1 px apart
+  spec.stderrTarget = 0.01;
+  spec.spp = 1 << 14;
+  spec.seed = 3;
+  const test::HeightfieldReference h = test::MakeHeightfieldReference(spec);
+  const Camera& cam = h.cam;
+  const GBuffer& g = h.g;
+  const ReferenceResult& ref = h.ref;
 
   HbaoSettings s;  // the defaults: 6 x 6, half resolution, 4x4 pattern, blur radius 7
   s.radiusWorld = 0.5;

@@ -8,11 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "ao/core/builtin.h"
 #include "ao/hbao/hbao.h"
-#include "ao/reference/gbuffer_render.h"
-#include "ao/reference/ray_scene.h"
-#include "ao/reference/reference.h"
+#include "heightfield_reference.h"
 
 namespace ao {
 namespace {
@@ -20,27 +17,15 @@ namespace {
 TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
   // The terrain spans [-2, 2]^2 and the orthographic camera frames exactly that square, so no
   // geometry lies off-screen and HBAO runs with the `unoccluded` policy (nothing beyond the edge).
-  const BuiltinScene b = MakeBuiltin("heightfield", {{"size", 2.0}, {"grid", 96.0}});
-  Camera cam = Camera::LookAt({0.0, 10.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, -1.0});
-  cam.projection = Projection::kOrthographic;
-  cam.orthoHeight = 4.0;
-  cam.width = 48;
-  cam.height = 48;
-  const RayScene rays(b.scene, EffectsSpec{}, ViewFrameCentre(b.scene, cam));
-  PrimaryHits hits;
-  const GBuffer g = RenderGBuffer(rays, cam, GBufferOptions{}, &hits);
-
-  ReferenceSettings rs;
-  rs.definition.weighting = Weighting::kUniform;
-  rs.definition.radiusWorld = 1.0;
-  rs.definition.falloff = Falloff{};
-  rs.definition.angleBiasRad = 0.0;
-  // Per-pixel standard error <= 0.003, so reference noise adds at most ~0.8 * 0.003 = 0.0024 to
-  // the mean |dA| below (E|N(0, s)| = 0.8 s), a quarter of the 0.01 tolerance.
-  rs.stderrTarget = 0.003;
-  rs.spp = 1 << 16;
-  rs.seed = 1;
-  const ReferenceResult ref = ComputeReference(rays, hits, cam, rs);
+  test::HeightfieldReferenceSpec spec;
+  spec.pixels = 48;
+  spec.weighting = Weighting::kUniform;
+  // Per-pixel standard error <= 0.003 (the spec's default), so reference noise adds at most
+  // ~0.8 * 0.003 = 0.0024 to the mean |dA| below (E|N(0, s)| = 0.8 s), a quarter of the 0.01
+  // tolerance.
+  const test::HeightfieldReference h = test::MakeHeightfieldReference(spec);
+  const GBuffer& g = h.g;
+  const ReferenceResult& ref = h.ref;
 
   // R = 1 is 12 pixels here, and HBAO takes at most floor(12) steps (hbao.h): 12 is the finest.
   double previous = 1e9;
@@ -56,21 +41,12 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
     s.resolution = HbaoResolution::kFull;
     s.blurRadius = 0;
     const HbaoResult r = RunHbao(g, s);
-    double sumAbs = 0.0, meanRef = 0.0;
-    int n = 0;
-    for (int y = 0; y < cam.height; ++y)
-      for (int x = 0; x < cam.width; ++x) {
-        if (g.IsSky(x, y)) continue;
-        sumAbs += std::abs(double(r.rawAccessibility(x, y)) - ref.image.accessibility(x, y));
-        meanRef += ref.image.accessibility(x, y);
-        ++n;
-      }
-    ASSERT_GT(n, cam.width * cam.height / 2);
-    const double meanAbs = sumAbs / n;
-    meanRef /= n;
+    const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);
+    ASSERT_GT(dist.n, h.cam.width * h.cam.height / 2);
+    const double meanAbs = dist.meanAbs, meanRef = dist.meanRef;
     if (std::getenv("AO_HBAO_VERBOSE"))
-      std::printf("reference heightfield %2d x %2d: mean |dA| %.5f (mean reference A %.4f, max stderr %.4f)\n", nd,
-                  ns, meanAbs, meanRef, ref.stats.maxStderr);
+      std::printf("reference heightfield %2d x %2d: mean |dA| %.5f (mean reference A %.4f, max stderr %.4f)\n", nd, ns,
+                  meanAbs, meanRef, ref.stats.maxStderr);
     EXPECT_LT(meanRef, 0.97) << "the terrain must be occluded enough for the test to mean something";
     EXPECT_LT(meanAbs, previous);
     previous = meanAbs;
