@@ -12,57 +12,11 @@
 #include <string>
 
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-// A floor, a wall and a floating quad (depth discontinuities, sky, border); hbao_simd_test's scene.
-GBuffer Scene(int w, int h, bool ortho) {
-  Camera cam = Camera::LookAt({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, {0.0, 1.0, 0.0});
-  cam.width = w;
-  cam.height = h;
-  if (ortho) {
-    cam.projection = Projection::kOrthographic;
-    cam.orthoHeight = 3.7;
-  }
-  auto scene = [](const Ray& r) -> std::optional<test::AnalyticHit> {
-    std::optional<test::AnalyticHit> best;
-    auto consider = [&](std::optional<test::AnalyticHit> hit, auto inside) {
-      if (!hit) return;
-      const glm::dvec3 p = r.origin + hit->t * r.direction;
-      if (inside(p) && (!best || hit->t < best->t)) best = hit;
-    };
-    consider(test::HitPlane(r, {0, 0, 1}, -3.0, 0), [](glm::dvec3 p) { return p.y < 1.3 && p.x < 2.1; });
-    consider(test::HitPlane(r, {0, 1, 0}, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
-    consider(test::HitPlane(r, glm::normalize(glm::dvec3(0.2, 0.1, 1)), 0.7, 2),
-             [](glm::dvec3 p) { return std::abs(p.x + 0.4) < 0.6 && p.y > -0.7 && p.y < 0.5; });
-    return best;
-  };
-  return test::MakeGBuffer(cam, scene);
-}
-
-// Scene() plus sky holes of every kind RunHbao's rule knows: id -1, depth 0, +Inf and NaN.
-GBuffer Holed(int w, int h, bool ortho) {
-  GBuffer g = Scene(w, h, ortho);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int k = (x * 7 + y * 3) % 23;
-      if (k == 5) g.id(x, y) = -1;
-      if (k == 11) g.depth(x, y) = 0.0f;
-      if (k == 17) g.depth(x, y) = std::numeric_limits<float>::infinity();
-      if (k == 19) g.depth(x, y) = std::numeric_limits<float>::quiet_NaN();
-    }
-  return g;
-}
-
-void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
-  ASSERT_TRUE(a.SameSize(b)) << what;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
-          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
-}
 
 class GtaoSimdTest : public hwy::TestWithParamTarget {};
 HWY_TARGET_INSTANTIATE_TEST_SUITE_P(GtaoSimdTest);
@@ -76,7 +30,7 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
   for (auto [w, h] : sizes) {
     for (int kind = 0; kind < 4; ++kind) {
       const bool ortho = kind % 2 == 1, holes = kind >= 2;
-      const GBuffer g = holes ? Holed(w, h, ortho) : Scene(w, h, ortho);
+      const GBuffer g = holes ? test::HoledWallScene(w, h, ortho) : test::WallScene(w, h, ortho);
       for (int v = 0; v < 4; ++v, ++variant) {
         HbaoSettings s;
         s.method = v % 2 ? SsaoMethod::kGtaoBitmask : SsaoMethod::kGtao;
@@ -100,8 +54,8 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant) + " " + Name(s.method);
         EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
         EXPECT_EQ(simd.samples, twin.samples) << what;
-        ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
+        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
+        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
         for (float a : simd.rawAccessibility.data) {
           // Nothing here is enclosed, so exactly 0 (both horizons at V in every slice) would be a
           // NaN clamped away (the transported cosine once passed 1 before acos). Pixels whose

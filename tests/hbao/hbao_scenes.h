@@ -1,9 +1,11 @@
-// Analytic G-buffers for the HBAO tests: primary rays intersected with planes, a crease and a
-// compact-support heightfield in double precision, so tests need neither Embree nor EXR files.
+// Analytic G-buffers for the HBAO, GTAO and SAO tests: primary rays intersected with planes, a
+// crease, a floor-wall-quad scene and a compact-support heightfield in double precision, so tests
+// need neither Embree nor EXR files.
 #pragma once
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -15,8 +17,8 @@
 namespace ao::test {
 
 struct AnalyticHit {
-  double t;              // ray parameter (world units)
-  glm::dvec3 normal;     // world-space unit normal (any orientation; flipped to face the camera)
+  double t;           // ray parameter (world units)
+  glm::dvec3 normal;  // world-space unit normal (any orientation; flipped to face the camera)
   int id;
 };
 using Intersector = std::function<std::optional<AnalyticHit>(const Ray&)>;
@@ -119,6 +121,60 @@ inline GBuffer HeightfieldGBuffer(const Camera& cam, const std::vector<Bump>& bu
     (void)cam;
     return AnalyticHit{t, glm::normalize(glm::dvec3(-g.x, -g.y, 1.0)), 0};
   });
+}
+
+// The SIMD, determinism and SAO tests' scene, perspective or orthographic: depth discontinuities,
+// sky and the image border. The floor y = -1 (ending at z = -3), the wall z = -3 (ending at
+// y = 1.3 and x = 2.1, sky beyond) and a tilted quad floating in front of the wall: non-dyadic
+// sizes (DESIGN.md §5).
+inline GBuffer WallScene(int w, int h, bool ortho) {
+  Camera cam = Camera::LookAt({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, {0.0, 1.0, 0.0});
+  cam.width = w;
+  cam.height = h;
+  if (ortho) {
+    cam.projection = Projection::kOrthographic;
+    cam.orthoHeight = 3.7;
+  }
+  auto scene = [](const Ray& r) -> std::optional<AnalyticHit> {
+    std::optional<AnalyticHit> best;
+    auto consider = [&](std::optional<AnalyticHit> hit, auto inside) {
+      if (!hit) return;
+      const glm::dvec3 p = r.origin + hit->t * r.direction;
+      if (inside(p) && (!best || hit->t < best->t)) best = hit;
+    };
+    consider(HitPlane(r, {0, 0, 1}, -3.0, 0), [](glm::dvec3 p) { return p.y < 1.3 && p.x < 2.1; });
+    consider(HitPlane(r, {0, 1, 0}, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
+    consider(HitPlane(r, glm::normalize(glm::dvec3(0.2, 0.1, 1)), 0.7, 2),
+             [](glm::dvec3 p) { return std::abs(p.x + 0.4) < 0.6 && p.y > -0.7 && p.y < 0.5; });
+    return best;
+  };
+  return MakeGBuffer(cam, scene);
+}
+
+// WallScene plus sky holes of every kind RunHbao's geometry rule knows: id -1, depth 0, +Inf
+// and NaN.
+inline GBuffer HoledWallScene(int w, int h, bool ortho) {
+  GBuffer g = WallScene(w, h, ortho);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int k = (x * 7 + y * 3) % 23;
+      if (k == 5) g.id(x, y) = -1;
+      if (k == 11) g.depth(x, y) = 0.0f;
+      if (k == 17) g.depth(x, y) = std::numeric_limits<float>::infinity();
+      if (k == 19) g.depth(x, y) = std::numeric_limits<float>::quiet_NaN();
+    }
+  return g;
+}
+
+// The orthographic top view of the bump heightfield (occlusion in the valleys between bumps), w x h
+// pixels over an ortho height of 3.1 units.
+inline GBuffer TopViewHeightfield(int w, int h) {
+  Camera top = Camera::LookAt({0.0, 0.0, 10.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
+  top.projection = Projection::kOrthographic;
+  top.orthoHeight = 3.1;
+  top.width = w;
+  top.height = h;
+  return HeightfieldGBuffer(top, HeightfieldBumps());
 }
 
 }  // namespace ao::test

@@ -11,45 +11,13 @@
 #include <string>
 
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 
 namespace ao {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-// A floor, a wall and a floating quad (depth discontinuities, sky, border), perspective.
-GBuffer Scene(int w, int h, bool ortho) {
-  Camera cam = Camera::LookAt({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, {0.0, 1.0, 0.0});
-  cam.width = w;
-  cam.height = h;
-  if (ortho) {
-    cam.projection = Projection::kOrthographic;
-    cam.orthoHeight = 3.7;
-  }
-  auto scene = [](const Ray& r) -> std::optional<test::AnalyticHit> {
-    std::optional<test::AnalyticHit> best;
-    auto consider = [&](std::optional<test::AnalyticHit> hit, auto inside) {
-      if (!hit) return;
-      const glm::dvec3 p = r.origin + hit->t * r.direction;
-      if (inside(p) && (!best || hit->t < best->t)) best = hit;
-    };
-    consider(test::HitPlane(r, {0, 0, 1}, -3.0, 0), [](glm::dvec3 p) { return p.y < 1.3 && p.x < 2.1; });
-    consider(test::HitPlane(r, {0, 1, 0}, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
-    consider(test::HitPlane(r, glm::normalize(glm::dvec3(0.2, 0.1, 1)), 0.7, 2),
-             [](glm::dvec3 p) { return std::abs(p.x + 0.4) < 0.6 && p.y > -0.7 && p.y < 0.5; });
-    return best;
-  };
-  return test::MakeGBuffer(cam, scene);
-}
-
-void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
-  ASSERT_TRUE(a.SameSize(b)) << what;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
-          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
-}
 
 // A value in [0, 1) from (x, y, salt): the AO the filters see, noisy so every weight matters.
 float Noise(int x, int y, int salt) {
@@ -58,20 +26,6 @@ float Noise(int x, int y, int salt) {
   h *= 0x2C1B3C6Du;
   h ^= h >> 12;
   return float(h >> 8) * 0x1.0p-24f;
-}
-
-// Scene() plus sky holes of every kind RunHbao's rule knows: id -1, depth 0, +Inf and NaN.
-GBuffer Holed(int w, int h, bool ortho) {
-  GBuffer g = Scene(w, h, ortho);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int k = (x * 7 + y * 3) % 23;
-      if (k == 5) g.id(x, y) = -1;
-      if (k == 11) g.depth(x, y) = 0.0f;
-      if (k == 17) g.depth(x, y) = std::numeric_limits<float>::infinity();
-      if (k == 19) g.depth(x, y) = std::numeric_limits<float>::quiet_NaN();
-    }
-  return g;
 }
 
 class HbaoSimdTest : public hwy::TestWithParamTarget {};
@@ -84,7 +38,7 @@ TEST_P(HbaoSimdTest, BitIdenticalToScalarTwin) {
   for (auto [w, h] : sizes) {
     for (int kind = 0; kind < 4; ++kind) {
       const bool ortho = kind % 2 == 1, holes = kind >= 2;
-      const GBuffer g = holes ? Holed(w, h, ortho) : Scene(w, h, ortho);
+      const GBuffer g = holes ? test::HoledWallScene(w, h, ortho) : test::WallScene(w, h, ortho);
       for (int v = 0; v < 4; ++v, ++variant) {
         HbaoSettings s;
         s.directions = 3 + variant % 5;
@@ -108,8 +62,8 @@ TEST_P(HbaoSimdTest, BitIdenticalToScalarTwin) {
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
         EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
         EXPECT_EQ(simd.samples, twin.samples) << what;
-        ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
+        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
+        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
       }
     }
   }
@@ -120,7 +74,7 @@ TEST_P(HbaoSimdTest, FiltersBitIdenticalToScalarTwin) {
   int variant = 0, changedBlur = 0, weighedUp = 0;
   for (auto [w, h] : sizes) {
     for (bool ortho : {false, true}) {
-      const GBuffer g = Holed(w, h, ortho);
+      const GBuffer g = test::HoledWallScene(w, h, ortho);
       Plane ao(w, h), low((w + 1) / 2, (h + 1) / 2);
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) ao(x, y) = Noise(x, y, variant);
@@ -139,8 +93,8 @@ TEST_P(HbaoSimdTest, FiltersBitIdenticalToScalarTwin) {
           const Plane upTwin = JointBilateralUpsample(low, g, s);
           const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                    " radius " + std::to_string(radius) + " sharpness " + std::to_string(sharpness);
-          ExpectBitEqual(blurSimd, blurTwin, what + " blur");
-          ExpectBitEqual(upSimd, upTwin, what + " upsampling");
+          test::ExpectBitEqual(blurSimd, blurTwin, what + " blur");
+          test::ExpectBitEqual(upSimd, upTwin, what + " upsampling");
           for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
               const bool sky = !(g.depth(x, y) > 0.0f && std::isfinite(g.depth(x, y)) && g.id(x, y) >= 0);
@@ -166,7 +120,7 @@ TEST_P(HbaoSimdTest, FiltersBitIdenticalToScalarTwin) {
 TEST_P(HbaoSimdTest, ResultsDoNotDependOnTheTarget) {
   // The kernels can fail this test only through a real difference: check that the scene is not
   // trivially open (so the comparison above compares something).
-  const GBuffer g = Scene(50, 31, false);
+  const GBuffer g = test::WallScene(50, 31, false);
   HbaoSettings s;
   s.radiusWorld = 2.0;
   const HbaoResult r = RunHbao(g, s);

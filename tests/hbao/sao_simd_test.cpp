@@ -9,18 +9,11 @@
 #include <string>
 
 #include "ao/hbao/hbao.h"
-#include "sao_scenes.h"
+#include "hbao_checks.h"
+#include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
-  ASSERT_TRUE(a.SameSize(b)) << what;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
-          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
-}
 
 class SaoSimdTest : public hwy::TestWithParamTarget {};
 HWY_TARGET_INSTANTIATE_TEST_SUITE_P(SaoSimdTest);
@@ -33,7 +26,7 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
   for (auto [w, h] : sizes) {
     for (int kind = 0; kind < 4; ++kind) {
       const bool ortho = kind % 2 == 1, holes = kind >= 2;
-      const GBuffer g = holes ? test::SaoHoledScene(w, h, ortho) : test::SaoScene(w, h, ortho);
+      const GBuffer g = holes ? test::HoledWallScene(w, h, ortho) : test::WallScene(w, h, ortho);
       for (int v = 0; v < 4; ++v, ++variant) {
         HbaoSettings s;
         s.method = SsaoMethod::kSao;
@@ -57,8 +50,8 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
         EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
         EXPECT_EQ(simd.samples, twin.samples) << what;
-        ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        ExpectBitEqual(simd.accessibility, twin.accessibility, what + " final AO");
+        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
+        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " final AO");
         for (float a : simd.rawAccessibility.data) {
           minA = std::min(minA, a);
           occluded += a < 0.99f ? 1 : 0;
@@ -74,7 +67,7 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
 // the kernel's integer index path instead of the float one.
 TEST_P(SaoSimdTest, BitIdenticalWithLargeOffsets) {
   for (bool ortho : {false, true}) {
-    const GBuffer g = test::SaoHoledScene(1500, 3, ortho);
+    const GBuffer g = test::HoledWallScene(1500, 3, ortho);
     HbaoSettings s;
     s.method = SsaoMethod::kSao;
     s.falloff = Falloff{};
@@ -88,7 +81,7 @@ TEST_P(SaoSimdTest, BitIdenticalWithLargeOffsets) {
     const HbaoResult twin = RunHbao(g, s);
     EXPECT_EQ(simd.samples, twin.samples);
     EXPECT_GT(simd.samples, 0);
-    ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, ortho ? "ortho strip" : "persp strip");
+    test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, ortho ? "ortho strip" : "persp strip");
   }
 }
 

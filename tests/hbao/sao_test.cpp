@@ -15,7 +15,6 @@
 #include "ao/core/error.h"
 #include "ao/hbao/hbao.h"
 #include "hbao_scenes.h"
-#include "sao_scenes.h"
 
 namespace ao {
 namespace {
@@ -232,7 +231,7 @@ BruteForceResult BruteForce(const GBuffer& g, const HbaoSettings& s) {
 
 TEST(SaoBruteForce, MatchesDoublePrecisionFormula) {
   for (bool ortho : {false, true}) {
-    const GBuffer g = test::SaoScene(96, 64, ortho);
+    const GBuffer g = test::WallScene(96, 64, ortho);
     for (int variant = 0; variant < 4; ++variant) {
       HbaoSettings s = SaoSettingsFor(variant % 2 ? 7 : 16);
       s.resolution = HbaoResolution::kFull;
@@ -348,7 +347,7 @@ TEST(SaoCrease, ClosedFormForTheSpiralTexels) {
 // and sums are monotone, so A never decreases as the bias grows, exactly, pixel by pixel.
 TEST(SaoScaling, LinearInIntensityMonotoneInBias) {
   for (bool ortho : {false, true}) {
-    const GBuffer g = test::SaoScene(80, 56, ortho);
+    const GBuffer g = test::WallScene(80, 56, ortho);
     HbaoSettings s = SaoSettingsFor(16);
     s.resolution = HbaoResolution::kFull;
     s.radiusWorld = 1.7;

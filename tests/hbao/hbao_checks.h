@@ -1,0 +1,56 @@
+// GoogleTest checks shared by the HBAO, GTAO and SAO tests: bit equality of two planes, and of
+// RunHbao's results across thread counts.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <initializer_list>
+#include <string>
+#include <utility>
+
+#include "ao/core/parallel.h"
+#include "ao/hbao/hbao.h"
+
+namespace ao::test {
+
+// Same size and the same bits in every pixel (memcmp: -0 != +0, and a NaN equals its own bits).
+inline void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
+  ASSERT_TRUE(a.SameSize(b)) << what;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
+          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
+}
+
+inline float MinValue(const Plane& p) {
+  float m = 1.0f;
+  for (float v : p.data) m = std::min(m, v);
+  return m;
+}
+
+// RunHbao(g, s) with each thread count (RunWithThreads sets both limits, STYLE.md): final AO, raw
+// AO and the sample count must equal the first count's bit for bit. Returns the first run.
+inline HbaoResult ExpectSameForThreadCounts(const GBuffer& g, const HbaoSettings& s, std::initializer_list<int> threads,
+                                            const std::string& what) {
+  HbaoResult first;
+  bool haveFirst = false;
+  for (int n : threads) {
+    HbaoResult r;
+    RunWithThreads(n, [&] { r = RunHbao(g, s); });
+    if (!haveFirst) {
+      first = std::move(r);
+      haveFirst = true;
+      continue;
+    }
+    const std::string label =
+        what + ": " + std::to_string(n) + " threads differ from " + std::to_string(*threads.begin()) + " thread(s)";
+    ExpectBitEqual(r.accessibility, first.accessibility, label);
+    ExpectBitEqual(r.rawAccessibility, first.rawAccessibility, label + " (raw)");
+    EXPECT_EQ(r.samples, first.samples) << label;
+  }
+  return first;
+}
+
+}  // namespace ao::test
