@@ -46,17 +46,7 @@ TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
   for (SsaoMethod method : {SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask}) {
     previous = 1e9;
     for (auto [nd, ns] : {std::pair{2, 2}, std::pair{6, 4}, std::pair{32, 12}, std::pair{64, 24}}) {
-      HbaoSettings s;
-      s.method = method;
-      s.directions = nd;
-      s.steps = ns;
-      s.radiusWorld = 1.0;
-      s.maxRadiusPx = 4096;
-      s.falloff = Falloff{};
-      s.patternSize = 0;
-      s.offscreen = HbaoOffscreen::kUnoccluded;
-      s.resolution = HbaoResolution::kFull;
-      s.blurRadius = 0;
+      HbaoSettings s = test::ConvergenceSettings(method, nd, ns, 1.0);
       s.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
       const HbaoResult r = RunHbao(g, s);
       const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);

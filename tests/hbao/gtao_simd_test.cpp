@@ -47,15 +47,9 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
         s.blurRadius = variant % 5;
         s.gtao.thicknessWorld = thicknesses[variant % 3];
         s.gtao.sectors = sectors[(variant / 2) % 4];
-        const HbaoResult simd = RunHbao(g, s);
-        s.implementation = HbaoImplementation::kScalarTwin;
-        const HbaoResult twin = RunHbao(g, s);
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant) + " " + Name(s.method);
-        EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
-        EXPECT_EQ(simd.samples, twin.samples) << what;
-        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
+        const HbaoResult simd = test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), what);
         for (float a : simd.rawAccessibility.data) {
           // Nothing here is enclosed, so exactly 0 (both horizons at V in every slice) would be a
           // NaN clamped away (the transported cosine once passed 1 before acos). Pixels whose

@@ -30,6 +30,22 @@ inline float MinValue(const Plane& p) {
   return m;
 }
 
+// RunHbao(g, s) on the SIMD path, whose active target must be `target`, and on the scalar twin
+// (HbaoImplementation::kScalarTwin): the sample count, raw and final AO must be bit-identical.
+// Returns the SIMD run.
+inline HbaoResult ExpectSimdEqualsTwin(const GBuffer& g, HbaoSettings s, const std::string& target,
+                                       const std::string& what) {
+  s.implementation = HbaoImplementation::kSimd;
+  const HbaoResult simd = RunHbao(g, s);
+  s.implementation = HbaoImplementation::kScalarTwin;
+  const HbaoResult twin = RunHbao(g, s);
+  EXPECT_EQ(simd.target, target) << what;
+  EXPECT_EQ(simd.samples, twin.samples) << what;
+  ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
+  ExpectBitEqual(simd.accessibility, twin.accessibility, what + " final AO");
+  return simd;
+}
+
 // RunHbao(g, s) with each thread count (RunWithThreads sets both limits, STYLE.md): final AO, raw
 // AO and the sample count must equal the first count's bit for bit. Returns the first run.
 inline HbaoResult ExpectSameForThreadCounts(const GBuffer& g, const HbaoSettings& s, std::initializer_list<int> threads,

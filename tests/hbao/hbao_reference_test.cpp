@@ -30,16 +30,7 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
   // R = 1 is 12 pixels here, and HBAO takes at most floor(12) steps (hbao.h): 12 is the finest.
   double previous = 1e9;
   for (auto [nd, ns] : {std::pair{8, 4}, std::pair{32, 12}}) {
-    HbaoSettings s;
-    s.directions = nd;
-    s.steps = ns;
-    s.radiusWorld = 1.0;
-    s.maxRadiusPx = 4096;
-    s.falloff = Falloff{};
-    s.patternSize = 0;
-    s.offscreen = HbaoOffscreen::kUnoccluded;
-    s.resolution = HbaoResolution::kFull;
-    s.blurRadius = 0;
+    const HbaoSettings s = test::ConvergenceSettings(SsaoMethod::kHbao, nd, ns, 1.0);
     const HbaoResult r = RunHbao(g, s);
     const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);
     ASSERT_GT(dist.n, h.cam.width * h.cam.height / 2);

@@ -55,15 +55,9 @@ TEST_P(HbaoSimdTest, BitIdenticalToScalarTwin) {
         s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
         s.blurRadius = 1 + variant % 8;
         s.blurSharpness = 3.0 + variant;
-        const HbaoResult simd = RunHbao(g, s);
-        s.implementation = HbaoImplementation::kScalarTwin;
-        const HbaoResult twin = RunHbao(g, s);
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
-        EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
-        EXPECT_EQ(simd.samples, twin.samples) << what;
-        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " blurred AO");
+        const HbaoResult simd = test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), what);
       }
     }
   }

@@ -43,15 +43,9 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
         s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
         s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
         s.blurRadius = variant % 8;
-        const HbaoResult simd = RunHbao(g, s);
-        s.implementation = HbaoImplementation::kScalarTwin;
-        const HbaoResult twin = RunHbao(g, s);
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
-        EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
-        EXPECT_EQ(simd.samples, twin.samples) << what;
-        test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        test::ExpectBitEqual(simd.accessibility, twin.accessibility, what + " final AO");
+        const HbaoResult simd = test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), what);
         for (float a : simd.rawAccessibility.data) {
           minA = std::min(minA, a);
           occluded += a < 0.99f ? 1 : 0;
@@ -76,12 +70,9 @@ TEST_P(SaoSimdTest, BitIdenticalWithLargeOffsets) {
     s.maxRadiusPx = 4096.0;
     s.resolution = HbaoResolution::kFull;
     s.blurRadius = 0;
-    const HbaoResult simd = RunHbao(g, s);
-    s.implementation = HbaoImplementation::kScalarTwin;
-    const HbaoResult twin = RunHbao(g, s);
-    EXPECT_EQ(simd.samples, twin.samples);
+    const HbaoResult simd =
+        test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), ortho ? "ortho strip" : "persp strip");
     EXPECT_GT(simd.samples, 0);
-    test::ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, ortho ? "ortho strip" : "persp strip");
   }
 }
 
