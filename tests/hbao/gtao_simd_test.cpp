@@ -39,11 +39,7 @@ TEST_P(GtaoSimdTest, BitIdenticalToScalarTwin) {
         s.radiusWorld = (variant % 3 == 0) ? std::numeric_limits<double>::infinity() : 0.83;
         s.maxRadiusPx = 9.0 + variant % 11;
         s.falloff = Falloff{};
-        s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
-        s.tangent = v >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
-        s.normals = variant % 4 == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
-        s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
-        s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+        test::SetPipelineVariant(s, variant);
         s.blurRadius = variant % 5;
         s.gtao.thicknessWorld = thicknesses[variant % 3];
         s.gtao.sectors = sectors[(variant / 2) % 4];

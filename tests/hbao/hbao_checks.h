@@ -30,6 +30,17 @@ inline float MinValue(const Plane& p) {
   return m;
 }
 
+// The shared-pipeline axes the SIMD tests sweep with their variant counter (variant % 4 is the
+// inner loop's index): resolution, tangent source, normals, off-screen policy and pattern size
+// (0: per-pixel random angles).
+inline void SetPipelineVariant(HbaoSettings& s, int variant) {
+  s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
+  s.tangent = variant % 4 >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
+  s.normals = variant % 4 == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
+  s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
+  s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+}
+
 // RunHbao(g, s) on the SIMD path, whose active target must be `target`, and on the scalar twin
 // (HbaoImplementation::kScalarTwin): the sample count, raw and final AO must be bit-identical.
 // Returns the SIMD run.

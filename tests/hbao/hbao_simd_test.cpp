@@ -48,11 +48,7 @@ TEST_P(HbaoSimdTest, BitIdenticalToScalarTwin) {
         s.angleBiasRad = (variant % 4) * 7.0 * kPi / 180.0;
         const char* falloffs[] = {"none", "quadratic", "linear", "power:2.7"};
         s.falloff = Falloff::Parse(falloffs[v]);
-        s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
-        s.tangent = v >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
-        s.normals = v == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
-        s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
-        s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+        test::SetPipelineVariant(s, variant);
         s.blurRadius = 1 + variant % 8;
         s.blurSharpness = 3.0 + variant;
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +

@@ -37,11 +37,7 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
         s.sao.intensity = 0.6 + 0.5 * (variant % 5);
         s.radiusWorld = 0.41 + 0.37 * (variant % 4);
         s.maxRadiusPx = 9.0 + variant % 11;
-        s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
-        s.tangent = v >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
-        s.normals = v == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
-        s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
-        s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+        test::SetPipelineVariant(s, variant);
         s.blurRadius = variant % 8;
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
