@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "heightfield_reference.h"
 
 namespace ao {
@@ -46,7 +47,7 @@ TEST(GtaoReference, HeightfieldConvergesToCosineReference) {
   for (SsaoMethod method : {SsaoMethod::kGtao, SsaoMethod::kGtaoBitmask}) {
     previous = 1e9;
     for (auto [nd, ns] : {std::pair{2, 2}, std::pair{6, 4}, std::pair{32, 12}, std::pair{64, 24}}) {
-      HbaoSettings s = test::ConvergenceSettings(method, nd, ns, 1.0);
+      HbaoSettings s = test::UnfilteredSettings(method, nd, ns, 1.0);
       s.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
       const HbaoResult r = RunHbao(g, s);
       const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);

@@ -30,6 +30,25 @@ inline float MinValue(const Plane& p) {
   return m;
 }
 
+// Settings for the convergence and closed-form tests: nd directions (slices) of ns steps within
+// radiusWorld (inf allowed; at most 4096 px), no falloff, no pattern (the same angles everywhere),
+// no blur, full resolution and the `unoccluded` policy (the scenes put nothing beyond the edge).
+// The angle bias is the default; callers that need 0 set it.
+inline HbaoSettings UnfilteredSettings(SsaoMethod method, int nd, int ns, double radiusWorld) {
+  HbaoSettings s;
+  s.method = method;
+  s.directions = nd;
+  s.steps = ns;
+  s.radiusWorld = radiusWorld;
+  s.maxRadiusPx = 4096;
+  s.falloff = Falloff{};
+  s.patternSize = 0;
+  s.offscreen = HbaoOffscreen::kUnoccluded;
+  s.resolution = HbaoResolution::kFull;
+  s.blurRadius = 0;
+  return s;
+}
+
 // The shared-pipeline axes the SIMD tests sweep with their variant counter (variant % 4 is the
 // inner loop's index): resolution, tangent source, normals, off-screen policy and pattern size
 // (0: per-pixel random angles).

@@ -11,6 +11,7 @@
 
 #include "ao/core/parallel.h"
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 
 namespace ao {
@@ -98,17 +99,8 @@ TEST(HbaoConvergence, HeightfieldApproachesUniformTruth) {
   const int configs[][2] = {{4, 8}, {8, 16}, {16, 32}, {32, 64}};
   double previous = 1e9;
   for (auto [nd, ns] : configs) {
-    HbaoSettings s;
-    s.directions = nd;
-    s.steps = ns;
-    s.radiusWorld = std::numeric_limits<double>::infinity();
-    s.maxRadiusPx = 4096;
-    s.falloff = Falloff{};
+    HbaoSettings s = test::UnfilteredSettings(SsaoMethod::kHbao, nd, ns, std::numeric_limits<double>::infinity());
     s.angleBiasRad = 0.0;
-    s.patternSize = 0;
-    s.offscreen = HbaoOffscreen::kUnoccluded;
-    s.resolution = HbaoResolution::kFull;
-    s.blurRadius = 0;
     const HbaoResult r = RunHbao(g, s);
     double sumAbs = 0.0, meanTruth = 0.0;
     for (int y = 0; y < cam.height; ++y)

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 #include "heightfield_reference.h"
 
@@ -59,17 +60,9 @@ TEST(HbaoFalloff, QuadraticFalloffOnACreaseMatchesItsIntegral) {
     return hit ? std::optional<glm::dvec3>(r.origin + hit->t * r.direction) : std::nullopt;
   };
   const double R = 0.6;  // 30 pixels: every step stays on screen from the pixels below
-  HbaoSettings s;
-  s.directions = 64;
-  s.steps = 30;
-  s.radiusWorld = R;
-  s.maxRadiusPx = 4096;
+  HbaoSettings s = test::UnfilteredSettings(SsaoMethod::kHbao, 64, 30, R);
   s.angleBiasRad = 0.0;
   s.falloff = Falloff{Falloff::Kind::kQuadratic, 1.0};
-  s.patternSize = 0;
-  s.offscreen = HbaoOffscreen::kUnoccluded;
-  s.resolution = HbaoResolution::kFull;
-  s.blurRadius = 0;
   for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {
     s.implementation = impl;
     const HbaoResult r = RunHbao(g, s);

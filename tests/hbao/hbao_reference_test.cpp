@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "heightfield_reference.h"
 
 namespace ao {
@@ -30,7 +31,7 @@ TEST(HbaoReference, HeightfieldConvergesToUniformReference) {
   // R = 1 is 12 pixels here, and HBAO takes at most floor(12) steps (hbao.h): 12 is the finest.
   double previous = 1e9;
   for (auto [nd, ns] : {std::pair{8, 4}, std::pair{32, 12}}) {
-    const HbaoSettings s = test::ConvergenceSettings(SsaoMethod::kHbao, nd, ns, 1.0);
+    const HbaoSettings s = test::UnfilteredSettings(SsaoMethod::kHbao, nd, ns, 1.0);
     const HbaoResult r = RunHbao(g, s);
     const test::ReferenceDistance dist = test::DistanceToReference(r.rawAccessibility, h);
     ASSERT_GT(dist.n, h.cam.width * h.cam.height / 2);

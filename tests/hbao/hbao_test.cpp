@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "ao/core/error.h"
+#include "hbao_checks.h"
 #include "hbao_kernels.h"
 #include "hbao_scenes.h"
 
@@ -95,16 +96,8 @@ TEST(HbaoCrease, ClosedFormWithinDerivedBound) {
     cam.height = 129;
     cam.orthoHeight = 2.58;  // 0.02 world units per pixel; the edge at pixel column 64
     const GBuffer g = test::MakeGBuffer(cam, test::Crease(phi));
-    HbaoSettings s;
-    s.directions = 64;
-    s.steps = 128;
-    s.radiusWorld = std::numeric_limits<double>::infinity();
-    s.maxRadiusPx = 4096;
-    s.falloff = Falloff{};
-    s.patternSize = 0;
-    s.offscreen = HbaoOffscreen::kUnoccluded;
-    s.resolution = HbaoResolution::kFull;
-    s.blurRadius = 0;
+    const HbaoSettings s =
+        test::UnfilteredSettings(SsaoMethod::kHbao, 64, 128, std::numeric_limits<double>::infinity());
     const HbaoResult r = RunHbao(g, s);
     const double rise = 0.5 * (kPi - phi);
     const double exactO = 1.0 - phi / kPi;
@@ -185,17 +178,8 @@ TEST(HbaoCrease, AngleBiasClosedFormWithinDiscretisation) {
   };
   for (double biasDeg : {30.0, 0.0}) {
     const double beta = biasDeg * kPi / 180.0;
-    HbaoSettings s;
-    s.directions = 64;
-    s.steps = 128;
-    s.radiusWorld = std::numeric_limits<double>::infinity();
-    s.maxRadiusPx = 4096;
+    HbaoSettings s = test::UnfilteredSettings(SsaoMethod::kHbao, 64, 128, std::numeric_limits<double>::infinity());
     s.angleBiasRad = beta;
-    s.falloff = Falloff{};
-    s.patternSize = 0;
-    s.offscreen = HbaoOffscreen::kUnoccluded;
-    s.resolution = HbaoResolution::kFull;
-    s.blurRadius = 0;
     const HbaoResult r = RunHbao(g, s);
     const double c0 = std::tan(beta) / std::tan(rho), psi0 = std::acos(c0);
     const double exact = (std::asin(std::sin(rho) * std::sin(psi0)) - psi0 * std::sin(beta)) / kPi;

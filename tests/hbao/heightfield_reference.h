@@ -12,7 +12,6 @@
 #include "ao/core/camera.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/image.h"
-#include "ao/hbao/hbao.h"
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
 #include "ao/reference/reference.h"
@@ -58,24 +57,6 @@ inline HeightfieldReference MakeHeightfieldReference(const HeightfieldReferenceS
   rs.seed = spec.seed;
   h.ref = ComputeReference(rays, hits, h.cam, rs);
   return h;
-}
-
-// Screen-space settings for a convergence run against the reference: nd directions (slices) of ns
-// steps within R, no falloff, no pattern, no blur, full resolution, and the `unoccluded` policy
-// (the camera frames the whole terrain, so nothing lies beyond the edge).
-inline HbaoSettings ConvergenceSettings(SsaoMethod method, int nd, int ns, double radiusWorld) {
-  HbaoSettings s;
-  s.method = method;
-  s.directions = nd;
-  s.steps = ns;
-  s.radiusWorld = radiusWorld;
-  s.maxRadiusPx = 4096;
-  s.falloff = Falloff{};
-  s.patternSize = 0;
-  s.offscreen = HbaoOffscreen::kUnoccluded;
-  s.resolution = HbaoResolution::kFull;
-  s.blurRadius = 0;
-  return s;
 }
 
 // Mean over the geometry pixels of |a - A_ref| and of A_ref; n counts those pixels.
