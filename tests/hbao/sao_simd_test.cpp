@@ -9,18 +9,11 @@
 #include <string>
 
 #include "ao/hbao/hbao.h"
-#include "sao_scenes.h"
+#include "hbao_checks.h"
+#include "hbao_scenes.h"
 
 namespace ao {
 namespace {
-
-void ExpectBitEqual(const Plane& a, const Plane& b, const std::string& what) {
-  ASSERT_TRUE(a.SameSize(b)) << what;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      ASSERT_EQ(std::memcmp(&a(x, y), &b(x, y), sizeof(float)), 0)
-          << what << " differs at (" << x << ", " << y << "): " << a(x, y) << " vs " << b(x, y);
-}
 
 class SaoSimdTest : public hwy::TestWithParamTarget {};
 HWY_TARGET_INSTANTIATE_TEST_SUITE_P(SaoSimdTest);
@@ -33,7 +26,7 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
   for (auto [w, h] : sizes) {
     for (int kind = 0; kind < 4; ++kind) {
       const bool ortho = kind % 2 == 1, holes = kind >= 2;
-      const GBuffer g = holes ? test::SaoHoledScene(w, h, ortho) : test::SaoScene(w, h, ortho);
+      const GBuffer g = holes ? test::HoledWallScene(w, h, ortho) : test::WallScene(w, h, ortho);
       for (int v = 0; v < 4; ++v, ++variant) {
         HbaoSettings s;
         s.method = SsaoMethod::kSao;
@@ -44,21 +37,11 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
         s.sao.intensity = 0.6 + 0.5 * (variant % 5);
         s.radiusWorld = 0.41 + 0.37 * (variant % 4);
         s.maxRadiusPx = 9.0 + variant % 11;
-        s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
-        s.tangent = v >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
-        s.normals = v == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
-        s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
-        s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
+        test::SetPipelineVariant(s, variant);
         s.blurRadius = variant % 8;
-        const HbaoResult simd = RunHbao(g, s);
-        s.implementation = HbaoImplementation::kScalarTwin;
-        const HbaoResult twin = RunHbao(g, s);
         const std::string what = std::to_string(w) + "x" + std::to_string(h) + (ortho ? " ortho" : " persp") +
                                  (holes ? " holes" : "") + " variant " + std::to_string(variant);
-        EXPECT_EQ(simd.target, hwy::TargetName(GetParam()));
-        EXPECT_EQ(simd.samples, twin.samples) << what;
-        ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, what + " raw AO");
-        ExpectBitEqual(simd.accessibility, twin.accessibility, what + " final AO");
+        const HbaoResult simd = test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), what);
         for (float a : simd.rawAccessibility.data) {
           minA = std::min(minA, a);
           occluded += a < 0.99f ? 1 : 0;
@@ -74,7 +57,7 @@ TEST_P(SaoSimdTest, BitIdenticalToScalarTwin) {
 // the kernel's integer index path instead of the float one.
 TEST_P(SaoSimdTest, BitIdenticalWithLargeOffsets) {
   for (bool ortho : {false, true}) {
-    const GBuffer g = test::SaoHoledScene(1500, 3, ortho);
+    const GBuffer g = test::HoledWallScene(1500, 3, ortho);
     HbaoSettings s;
     s.method = SsaoMethod::kSao;
     s.falloff = Falloff{};
@@ -83,12 +66,9 @@ TEST_P(SaoSimdTest, BitIdenticalWithLargeOffsets) {
     s.maxRadiusPx = 4096.0;
     s.resolution = HbaoResolution::kFull;
     s.blurRadius = 0;
-    const HbaoResult simd = RunHbao(g, s);
-    s.implementation = HbaoImplementation::kScalarTwin;
-    const HbaoResult twin = RunHbao(g, s);
-    EXPECT_EQ(simd.samples, twin.samples);
+    const HbaoResult simd =
+        test::ExpectSimdEqualsTwin(g, s, hwy::TargetName(GetParam()), ortho ? "ortho strip" : "persp strip");
     EXPECT_GT(simd.samples, 0);
-    ExpectBitEqual(simd.rawAccessibility, twin.rawAccessibility, ortho ? "ortho strip" : "persp strip");
   }
 }
 
