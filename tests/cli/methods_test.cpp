@@ -65,7 +65,9 @@ TEST(Methods, OneRunComparesEveryMethod) {
     EXPECT_NEAR(b["regions"]["all"]["total"]["rmse"].get<double>(), metrics["regions"]["all"]["rmse"].get<double>(),
                 1e-6);
     EXPECT_TRUE(fs::is_regular_file(bdir + "/thickness.png"));
-    if (m == "sao") EXPECT_TRUE(b["converged"].contains("samples")) << "SAO doubles its samples, not directions";
+    if (m == "sao") {
+      EXPECT_TRUE(b["converged"].contains("samples")) << "SAO doubles its samples, not directions";
+    }
   }
   // The bitmask's thickness ladder includes the run's thickness (half the radius by default).
   const json bm = ReadJson(out + "/budget/gtao-bitmask/budget.json");

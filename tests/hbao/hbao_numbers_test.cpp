@@ -168,14 +168,17 @@ TEST(HbaoOffscreen, DefaultNeverInventsOcclusionOnAFloorLeavingTheScreen) {
         const HbaoResult clamp = RunHbao(g, s);
         float topMin = 1.0f, bottomHalfMin = 1.0f;
         for (int y = 0; y < cam.height; ++y)
-          for (int x = 0; x < cam.width; ++x)
-            (y < 8 ? topMin : y >= cam.height / 2 ? bottomHalfMin : topMin) =
-                std::min(y < 8 ? topMin : y >= cam.height / 2 ? bottomHalfMin : topMin, clamp.accessibility(x, y));
+          for (int x = 0; x < cam.width; ++x) {
+            if (y < 8) topMin = std::min(topMin, clamp.accessibility(x, y));
+            if (y >= cam.height / 2) bottomHalfMin = std::min(bottomHalfMin, clamp.accessibility(x, y));
+          }
         if (std::getenv("AO_HBAO_VERBOSE"))
           std::printf("floor leaving the top edge, bias %.0f: clamp min A %.4f in the top rows\n", biasDeg, topMin);
         // Measured 0.91 here with the default blur (0.67 at 320x240 without it): the failure is
         // large, not rounding.
-        if (biasDeg == 0.0) EXPECT_LT(topMin, 0.95f) << "clamp at 0 deg darkens the rows at the top edge";
+        if (biasDeg == 0.0) {
+          EXPECT_LT(topMin, 0.95f) << "clamp at 0 deg darkens the rows at the top edge";
+        }
         // The radius projects to < 20 px at the bottom half's depths: those pixels cannot reach the
         // edge, so clamp must leave them exactly 1 too (the policy acts only at the edge).
         EXPECT_EQ(bottomHalfMin, 1.0f) << "clamp, bias " << biasDeg;

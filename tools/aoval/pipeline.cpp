@@ -242,6 +242,11 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
     r.result = RunHbaoTimed(gbuffer, r.settings, 1, o.repeats, r.times);
     r.image.accessibility = r.result.accessibility;
     r.image.attributes["producer"] = r.key;
+    // What `aoval compare` reads back (cmd_compare.cpp): the radius, as the reference writes it, and
+    // the settings, as `aoval hbao` writes them.
+    r.image.attributes["radius"] =
+        std::isfinite(r.settings.radiusWorld) ? fmt::format("{}", r.settings.radiusWorld) : std::string("inf");
+    r.image.attributes["settings"] = HbaoSettingsJson(r.settings).dump();
     WriteAoExr(file(r.file), r.image);
     methodRecords[r.key] = MethodRecord(r, o.repeats);
     rec["method_order"].push_back(r.key);
