@@ -11,6 +11,7 @@ set_target_properties(aoval_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBIL
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools/aoval)
 
 add_library(ao_core STATIC
+  ao_image_input.cpp
   ao_definition.cpp
   builtin.cpp
   camera.cpp

@@ -20,3 +20,5 @@ ao_add_gtest(budget_test KIND statistical SOURCES budget_test.cpp LIBS aoval_set
 # The screen-space methods in the tools: one run of all four, aoval hbao --method, manifest sections,
 # the sweep's method axis (in-process, through RunCli and the settings/report libraries).
 ao_add_gtest(methods_test KIND unit SOURCES methods_test.cpp LIBS ao_cli_test_support aoval_settings ao_report ao_core)
+# aoval compare on other tools' AO images: multilayer EXR channels, PNGs with a stated transfer.
+ao_add_gtest(compare_inputs_test KIND unit SOURCES compare_inputs_test.cpp LIBS ao_cli_test_support ao_core)

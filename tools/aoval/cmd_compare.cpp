@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "ao/core/ao_image_input.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/gbuffer.h"
 #include "ao/core/run_record.h"
@@ -24,6 +25,7 @@ struct CompareOptions {
   std::string testPath, referencePath, gbufferPath, outDir, scene, label;
   double radius = std::numeric_limits<double>::infinity();
   report::CompareSettings settings;
+  std::string channel, testChannel, refChannel, transfer;
 };
 
 // The AO radius R (world units, > 0, may be +inf) an image says it was made with, if it says. The
@@ -61,6 +63,14 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                   "AO radius (world units) for the border band (default: the radius REF, then TEST, then the "
                   "G-buffer was made with; unknown: --max-radius-px)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--channel", opt->channel,
+                  "Channel holding A in both inputs (default Y, aoval's; e.g. ViewLayer.AO.R for Blender Cycles' "
+                  "multilayer EXR; R, G, B or A for PNG/TIFF/JPEG)");
+  sub->add_option("--test-channel", opt->testChannel, "Channel of TEST only (overrides --channel)");
+  sub->add_option("--reference-channel", opt->refChannel, "Channel of REF only (overrides --channel)");
+  sub->add_option("--transfer", opt->transfer,
+                  "How PNG/TIFF/JPEG inputs encode A: linear (the stored value) or srgb; required for them, "
+                  "ignored for EXR");
   sub->add_option("--scene", opt->scene, "Scene name recorded in the JSON (baselines are keyed by scene/label)");
   sub->add_option("--label", opt->label, "Comparison label (default: TEST-vs-REF file stems)");
   sub->add_option("--edge-jump", opt->settings.regions.edgeRelativeJump,
@@ -83,8 +93,14 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       RequireInput(opt->testPath);
       RequireInput(opt->referencePath);
       if (!opt->gbufferPath.empty()) RequireInput(opt->gbufferPath);
-      const AoImage test = ReadAoExr(opt->testPath);
-      const AoImage ref = ReadAoExr(opt->referencePath);
+      AoInputOptions testIn, refIn;
+      const std::string both = opt->channel.empty() ? "Y" : opt->channel;
+      testIn.channel = opt->testChannel.empty() ? both : opt->testChannel;
+      refIn.channel = opt->refChannel.empty() ? both : opt->refChannel;
+      if (!opt->transfer.empty()) testIn.transfer = refIn.transfer = ParseAoTransfer(opt->transfer, "--transfer");
+      const AoImage test = ReadAoInput(opt->testPath, testIn);
+      const AoImage ref = ReadAoInput(opt->referencePath, refIn);
+
       std::unique_ptr<GBuffer> gbuffer;
       if (!opt->gbufferPath.empty()) gbuffer = std::make_unique<GBuffer>(ReadGBuffer(opt->gbufferPath));
       report::CompareSettings settings = opt->settings;
