@@ -15,8 +15,9 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <glm/glm.hpp>
 #include <hwy/targets.h>
+
+#include <glm/glm.hpp>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
@@ -30,8 +31,8 @@ using namespace hbao_detail;
 
 namespace {
 
-constexpr int kRowGrain = 4;  // rows per ParallelFor chunk: fixed, so chunks never depend on threads
-constexpr int kBlurBandRows = 128;  // rows per Y-pass block: its r warm-up rows cost r/128 of the pairs
+constexpr int kRowGrain = 4;             // rows per ParallelFor chunk: fixed, so chunks never depend on threads
+constexpr int kBlurBandRows = 128;       // rows per Y-pass block: its r warm-up rows cost r/128 of the pairs
 constexpr int kFalloffTableSize = 1025;  // power:p table; linear interpolation error < 1e-6 * p^2
 
 std::ptrdiff_t RoundUp(std::ptrdiff_t v, std::ptrdiff_t m) { return (v + m - 1) / m * m; }
@@ -143,8 +144,10 @@ void BuildGuides(const GBuffer& g, const HbaoSettings& s, int scale, Padded* gui
   const bool twin = Twin(s);
   const int w = a.aoWidth;
   RunRows(a.height, [&](int y0, int y1) {
-    if (twin) PrepareRowsScalar(a, y0, y1);
-    else PrepareRowsSimd(a, y0, y1);
+    if (twin)
+      PrepareRowsScalar(a, y0, y1);
+    else
+      PrepareRowsSimd(a, y0, y1);
     if (guide != nullptr) {
       for (int y = y0; y < y1; ++y) {
         std::fill(guide->Row(y) - guide->apronX, guide->Row(y), kGuideSky);
@@ -180,7 +183,8 @@ HbaoWorkspace::~HbaoWorkspace() = default;
 double HbaoWorkspace::BytesHeld() const {
   const Buffers& b = *buffers_;
   double floats = 0.0;
-  for (const Padded* p : {&b.depth, &b.zu, &b.zv, &b.guide, &b.lowGuide, &b.ao, &b.full, &b.tmp}) floats += double(p->capacity);
+  for (const Padded* p : {&b.depth, &b.zu, &b.zv, &b.guide, &b.lowGuide, &b.ao, &b.full, &b.tmp})
+    floats += double(p->capacity);
   return 4.0 * floats;
 }
 
@@ -191,10 +195,10 @@ struct Prepared {
   explicit Prepared(HbaoWorkspace::Buffers& b)
       : depth(b.depth), zu(b.zu), zv(b.zv), guide(b.guide), lowGuide(b.lowGuide), rowSteps(b.rowSteps) {}
   int width = 0, height = 0;
-  int scale = 1;  // full-res pixels per AO pixel
+  int scale = 1;                               // full-res pixels per AO pixel
   Padded &depth, &zu, &zv, &guide, &lowGuide;  // HbaoWorkspace::Buffers
   std::vector<std::int64_t>& rowSteps;
-  float kx = 0, cx = 0, ky = 0, cy = 0;  // position reconstruction (AoKernelArgs)
+  float kx = 0, cx = 0, ky = 0, cy = 0;              // position reconstruction (AoKernelArgs)
   float sinEpsilonBase = 0, sinEpsilonPerDepth = 0;  // AoKernelArgs
   float radiusScale = 0, maxRadiusPx = 1;            // AoKernelArgs
   bool perspective = true;
@@ -296,8 +300,10 @@ void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& 
     for (int r = r0; r < r1; ++r) {
       const int y = r < apron ? r - apron : h + (r - apron);
       float* row = p.depth.Row(y) - apron;
-      if (clamp) std::memcpy(row, p.depth.Row(y < 0 ? 0 : h - 1) - apron, sizeof(float) * std::size_t(p.depth.stride));
-      else std::fill(row, row + p.depth.stride, 0.0f);
+      if (clamp)
+        std::memcpy(row, p.depth.Row(y < 0 ? 0 : h - 1) - apron, sizeof(float) * std::size_t(p.depth.stride));
+      else
+        std::fill(row, row + p.depth.stride, 0.0f);
     }
   });
 
@@ -315,8 +321,10 @@ void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& 
   t.zv = p.zv.Origin();
   const bool twin = Twin(s);
   RunRows(h, [&](int j0, int j1) {
-    if (twin) TangentRowsScalar(t, j0, j1);
-    else TangentRowsSimd(t, j0, j1);
+    if (twin)
+      TangentRowsScalar(t, j0, j1);
+    else
+      TangentRowsSimd(t, j0, j1);
   });
   if (s.tangent == HbaoTangent::kNormal) NormalTangents(g, s, p);
 
@@ -416,9 +424,15 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
   a.falloff = kFalloffNone;
   if (finite) {
     switch (s.falloff.kind) {
-      case Falloff::Kind::kNone: a.falloff = kFalloffNone; break;
-      case Falloff::Kind::kQuadratic: a.falloff = kFalloffQuadratic; break;
-      case Falloff::Kind::kLinear: a.falloff = kFalloffLinear; break;
+      case Falloff::Kind::kNone:
+        a.falloff = kFalloffNone;
+        break;
+      case Falloff::Kind::kQuadratic:
+        a.falloff = kFalloffQuadratic;
+        break;
+      case Falloff::Kind::kLinear:
+        a.falloff = kFalloffLinear;
+        break;
       case Falloff::Kind::kPower:
         a.falloff = kFalloffTable;
         a.falloffTable = p.falloffTable.data();
@@ -436,8 +450,10 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
   switch (s.method) {
     case SsaoMethod::kHbao:
       RunRows(p.height, [&](int y0, int y1) {
-        if (twin) AoRowsScalar(a, y0, y1);
-        else AoRowsSimd(a, y0, y1);
+        if (twin)
+          AoRowsScalar(a, y0, y1);
+        else
+          AoRowsSimd(a, y0, y1);
       });
       for (std::int64_t v : rowSteps) steps += v;  // integers: any order gives the same sum
       return steps * s.directions;
@@ -448,8 +464,10 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
       g.thickness = float(s.EffectiveThickness());
       g.sectors = s.gtao.sectors;
       RunRows(p.height, [&](int y0, int y1) {
-        if (twin) GtaoRowsScalar(a, g, y0, y1);
-        else GtaoRowsSimd(a, g, y0, y1);
+        if (twin)
+          GtaoRowsScalar(a, g, y0, y1);
+        else
+          GtaoRowsSimd(a, g, y0, y1);
       });
       break;
     }
@@ -459,8 +477,10 @@ std::int64_t RunAo(const Prepared& p, const HbaoSettings& s, float* out, std::pt
       sp.bias = float(s.sao.bias);
       sp.intensityOverN = float(s.sao.intensity / s.sao.samples);
       RunRows(p.height, [&](int y0, int y1) {
-        if (twin) SaoRowsScalar(a, sp, y0, y1);
-        else SaoRowsSimd(a, sp, y0, y1);
+        if (twin)
+          SaoRowsScalar(a, sp, y0, y1);
+        else
+          SaoRowsSimd(a, sp, y0, y1);
       });
       break;
     }
@@ -506,8 +526,10 @@ void Upsample(const float* lowAo, const Padded& lowGuide, const Padded& guide, c
   a.stride = guide.stride;
   const bool twin = Twin(s);
   RunRows(H, [&](int y0, int y1) {
-    if (twin) UpsampleRowsScalar(a, y0, y1);
-    else UpsampleRowsSimd(a, y0, y1);
+    if (twin)
+      UpsampleRowsScalar(a, y0, y1);
+    else
+      UpsampleRowsSimd(a, y0, y1);
   });
 }
 
@@ -539,8 +561,10 @@ void Blur(Padded& src, const Padded& guide, const HbaoSettings& s, Padded& tmp, 
   RunRows(H, [&](int y0, int y1) {
     src.Fill(y0, y1, -src.apronX, 0, 1.0f);
     src.Fill(y0, y1, W, src.RowEnd(), 1.0f);
-    if (twin) BlurXRowsScalar(args, y0, y1);
-    else BlurXRowsSimd(args, y0, y1, BlurScratch(xScratch));
+    if (twin)
+      BlurXRowsScalar(args, y0, y1);
+    else
+      BlurXRowsSimd(args, y0, y1, BlurScratch(xScratch));
   });
   // Y pass: reads r rows of tmp's apron (finite, weight 0).
   tmp.Fill(-tmp.apronY, 0, 0, RoundUp(W, 16), 1.0f);
@@ -645,11 +669,13 @@ void HbaoSettings::Validate() const {
     if (method == SsaoMethod::kGtaoBitmask) {
       if (!(gtao.thicknessWorld >= 0.0))
         badMethod("thickness", fmt::format("{} must be positive, inf, or 0 for half the radius", gtao.thicknessWorld));
-      if (gtao.sectors < 1 || gtao.sectors > 32) badMethod("sectors", fmt::format("{} is outside [1, 32]", gtao.sectors));
+      if (gtao.sectors < 1 || gtao.sectors > 32)
+        badMethod("sectors", fmt::format("{} is outside [1, 32]", gtao.sectors));
     }
     if (method == SsaoMethod::kSao) {
       if (!std::isfinite(radiusWorld)) badMethod("radius", "the estimator's falloff 1 - |v|^2/R^2 needs a finite R");
-      if (sao.samples < 1 || sao.samples > 1024) badMethod("samples", fmt::format("{} is outside [1, 1024]", sao.samples));
+      if (sao.samples < 1 || sao.samples > 1024)
+        badMethod("samples", fmt::format("{} is outside [1, 1024]", sao.samples));
       if (!(sao.spiralTurns > 0.0 && sao.spiralTurns <= 1024.0))
         badMethod("spiral-turns", fmt::format("{} is outside (0, 1024]", sao.spiralTurns));
       if (!(sao.bias >= 0.0 && sao.bias < 1.0)) badMethod("bias", fmt::format("{} is outside [0, 1)", sao.bias));
@@ -658,7 +684,6 @@ void HbaoSettings::Validate() const {
     }
   }
 }
-
 
 double EstimateHbaoBytes(int W, int H, const HbaoSettings& s) {
   // The planes RunHbao allocates (HbaoWorkspace::Buffers, by the sizes Prepare and RunHbao give
@@ -674,13 +699,16 @@ double EstimateHbaoBytes(int W, int H, const HbaoSettings& s) {
   const double diag = std::sqrt(double(w) * w + double(h) * h) + 1.0;
   const int apron = int(RoundUp(int(std::ceil(std::min(s.maxRadiusPx, diag))) + 2, 16));
   const int blurApron = BlurApron(s);
-  const std::ptrdiff_t depthStride = std::max(RoundUp(2 * std::ptrdiff_t(apron) + RoundUp(w, 16) + 16, 16), std::ptrdiff_t(0));
+  const std::ptrdiff_t depthStride =
+      std::max(RoundUp(2 * std::ptrdiff_t(apron) + RoundUp(w, 16) + 16, 16), std::ptrdiff_t(0));
   double floats = plane(w, h, apron, apron) + 2.0 * plane(w, h, 0, 0, depthStride);  // depth, zu, zv
-  if (half || blur) floats += plane(W, H, blurApron, blurApron);                      // guide
-  if (half) floats += plane(w, h, 0, 0, depthStride) * 2.0 + plane(W, H, blurApron, blurApron);  // low guide, ao, full
-  else floats += blur ? plane(W, H, blurApron, blurApron) : plane(W, H, 0, 0);                 // ao
-  if (blur) floats += plane(W, H, blurApron, blurApron);                                      // the X pass
-  floats += double(W) * H + double(w) * h;                                                     // the result
+  if (half || blur) floats += plane(W, H, blurApron, blurApron);                     // guide
+  if (half)
+    floats += plane(w, h, 0, 0, depthStride) * 2.0 + plane(W, H, blurApron, blurApron);  // low guide, ao, full
+  else
+    floats += blur ? plane(W, H, blurApron, blurApron) : plane(W, H, 0, 0);  // ao
+  if (blur) floats += plane(W, H, blurApron, blurApron);                     // the X pass
+  floats += double(W) * H + double(w) * h;                                   // the result
   return 4.0 * floats;
 }
 
@@ -701,7 +729,8 @@ void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace
   if (gbuffer.Width() != gbuffer.camera.width || gbuffer.Height() != gbuffer.camera.height || gbuffer.depth.empty())
     throw Error("hbao: the G-buffer's depth plane does not match its camera");
   if (settings.tangent == HbaoTangent::kNormal && settings.normals == HbaoNormals::kGBuffer &&
-      (!gbuffer.nx.SameSize(gbuffer.depth) || !gbuffer.ny.SameSize(gbuffer.depth) || !gbuffer.nz.SameSize(gbuffer.depth)))
+      (!gbuffer.nx.SameSize(gbuffer.depth) || !gbuffer.ny.SameSize(gbuffer.depth) ||
+       !gbuffer.nz.SameSize(gbuffer.depth)))
     throw Error("hbao: --normals gbuffer needs the G-buffer's N channels");
   HbaoWorkspace::Buffers& b = workspace.buffers();
   result.target = Twin(settings) ? "scalar-twin" : SimdTargetName();
@@ -714,9 +743,12 @@ void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace
   const double t1 = NowMs();
   // Half resolution: the AO goes to a low-res plane with the low guide's stride (the upsampling
   // reads both); full resolution: straight into the blur's input.
-  if (half) b.ao.Reset(p.width, p.height, 0, 0, p.depth.stride);
-  else if (blur) b.ao.Reset(W, H, p.guide.apronX, p.guide.apronY);
-  else b.ao.Reset(W, H, 0, 0);
+  if (half)
+    b.ao.Reset(p.width, p.height, 0, 0, p.depth.stride);
+  else if (blur)
+    b.ao.Reset(W, H, p.guide.apronX, p.guide.apronY);
+  else
+    b.ao.Reset(W, H, 0, 0);
   result.samples = RunAo(p, settings, b.ao.Origin(), b.ao.stride);
   ToPlane(b.ao.Origin(), b.ao.stride, p.width, p.height, result.rawAccessibility);
   const double t2 = NowMs();
@@ -730,9 +762,12 @@ void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace
   }
   const double t3 = NowMs();
   Padded& beforeBlur = half ? b.full : b.ao;
-  if (blur) Blur(beforeBlur, p.guide, settings, b.tmp, result.accessibility);
-  else if (half) ToPlane(b.full.Origin(), b.full.stride, W, H, result.accessibility);
-  else result.accessibility = result.rawAccessibility;
+  if (blur)
+    Blur(beforeBlur, p.guide, settings, b.tmp, result.accessibility);
+  else if (half)
+    ToPlane(b.full.Origin(), b.full.stride, W, H, result.accessibility);
+  else
+    result.accessibility = result.rawAccessibility;
   const double t4 = NowMs();
   result.timings.prepareMs = t1 - t0;
   result.timings.aoMs = t2 - t1;
@@ -743,7 +778,7 @@ void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace
   const double px = double(W) * H, apx = double(p.width) * p.height, f = sizeof(float);
   const double idBytes = gbuffer.id.SameSize(gbuffer.depth) ? f : 0.0;
   result.traffic.prepareBytes = (f + idBytes) * px + (half || blur ? f * px : 0.0) + f * apx * (half ? 2.0 : 1.0) +
-                                3.0 * f * apx;  // G-buffer in; guide, depth (+ low guide) out; tangents
+                                3.0 * f * apx;             // G-buffer in; guide, depth (+ low guide) out; tangents
   result.traffic.aoBytes = 4.0 * f * apx + 2.0 * f * apx;  // depth, zu, zv in, AO out; the raw copy
   result.traffic.upsampleBytes = half ? 2.0 * f * apx + 2.0 * f * px : 0.0;
   result.traffic.blurBytes = blur ? 6.0 * f * px : 0.0;  // X: AO, guide in, tmp out; Y: the same
@@ -841,10 +876,14 @@ const char* Name(HbaoTangent v) { return v == HbaoTangent::kGradient ? "gradient
 const char* Name(HbaoOffscreen v) { return v == HbaoOffscreen::kClamp ? "clamp" : "unoccluded"; }
 const char* Name(SsaoMethod v) {
   switch (v) {
-    case SsaoMethod::kHbao: return "hbao";
-    case SsaoMethod::kGtao: return "gtao";
-    case SsaoMethod::kGtaoBitmask: return "gtao-bitmask";
-    case SsaoMethod::kSao: return "sao";
+    case SsaoMethod::kHbao:
+      return "hbao";
+    case SsaoMethod::kGtao:
+      return "gtao";
+    case SsaoMethod::kGtaoBitmask:
+      return "gtao-bitmask";
+    case SsaoMethod::kSao:
+      return "sao";
   }
   return "?";
 }

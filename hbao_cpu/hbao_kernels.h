@@ -60,10 +60,10 @@ inline float BitsFloat(std::uint32_t b) {
 // (every such float lies in [2^29, 2^30), where float -> int is a shift), so SIMD and scalar agree
 // on every target. Weights below exp(-40) = 4e-18 are exactly 0 (t > kRangeCutoff): invisible next
 // to the centre's weight 1, and their products with AO differences would be denormal.
-constexpr float kGuideScalePerSharpness = 3478.8221f;  // sqrt(log2(e) * 2^23)
-constexpr float kGuideSky = 1e30f;                     // (1e30 - L)^2 = inf: weight 0 against sky
-constexpr float kRangeOne = 1065353216.0f;             // 127 * 2^23, the bits of 1.0f
-constexpr float kRangeCutoff = 484088126.0f;           // 40 log2(e) 2^23
+constexpr float kGuideScalePerSharpness = 3478.8221f;    // sqrt(log2(e) * 2^23)
+constexpr float kGuideSky = 1e30f;                       // (1e30 - L)^2 = inf: weight 0 against sky
+constexpr float kRangeOne = 1065353216.0f;               // 127 * 2^23, the bits of 1.0f
+constexpr float kRangeCutoff = 484088126.0f;             // 40 log2(e) 2^23
 constexpr std::uint32_t kRangeBitsOffset = 0x60000000u;  // (bits(v) << 6) - this = int(v), v in [2^29, 2^30)
 inline float RangeWeightScalar(float t) {
   if (!(t <= kRangeCutoff)) return 0.0f;
@@ -99,16 +99,16 @@ inline float LnScalar(float z) {
 // column scale * i, and (when `lowGuide` is set) the guide there. Nothing else is written (hbao.cpp
 // fills the aprons).
 struct PrepareArgs {
-  int width = 0, height = 0;      // full resolution
-  int scale = 1;                  // 1 or 2 (half resolution: the top-left sample of each 2x2 block)
-  int aoWidth = 0;                // ceil(width / scale)
-  const float* depth = nullptr;   // dense, width x height
+  int width = 0, height = 0;         // full resolution
+  int scale = 1;                     // 1 or 2 (half resolution: the top-left sample of each 2x2 block)
+  int aoWidth = 0;                   // ceil(width / scale)
+  const float* depth = nullptr;      // dense, width x height
   const std::int32_t* id = nullptr;  // dense, or nullptr when the G-buffer has no id plane
-  float guideScale = 0;           // s
-  float* guide = nullptr;         // padded full-res rows, stride guideStride; nullptr = none
+  float guideScale = 0;              // s
+  float* guide = nullptr;            // padded full-res rows, stride guideStride; nullptr = none
   std::ptrdiff_t guideStride = 0;
-  float* aoDepth = nullptr;       // padded AO-res rows, stride aoStride; nullptr = none
-  float* lowGuide = nullptr;      // padded AO-res rows, stride aoStride; nullptr = none
+  float* aoDepth = nullptr;   // padded AO-res rows, stride aoStride; nullptr = none
+  float* lowGuide = nullptr;  // padded AO-res rows, stride aoStride; nullptr = none
   std::ptrdiff_t aoStride = 0;
 };
 
@@ -122,12 +122,12 @@ struct PrepareArgs {
 // (sky, or outside the image): zu = 0. Rows [j0, j1) of zu and zv, columns up to RoundUp(width, 16)
 // (0 past the width and on sky).
 struct TangentArgs {
-  int width = 0, height = 0;      // AO resolution
+  int width = 0, height = 0;  // AO resolution
   std::ptrdiff_t stride = 0;
-  const float* depth = nullptr;   // padded AO-res depth (0 = sky), apron >= 1 in both axes
+  const float* depth = nullptr;  // padded AO-res depth (0 = sky), apron >= 1 in both axes
   float kx = 0, cx = 0, ky = 0, cy = 0;
   bool perspective = true;
-  float* zu = nullptr;            // same stride
+  float* zu = nullptr;  // same stride
   float* zv = nullptr;
 };
 
@@ -142,21 +142,21 @@ struct TangentArgs {
 // floor(radiusPx)) steps of radiusPx / n pixels, so no two steps sample the same texel for lack of
 // radius.
 struct AoKernelArgs {
-  int width = 0, height = 0;      // AO resolution
+  int width = 0, height = 0;  // AO resolution
   std::ptrdiff_t stride = 0;
-  const float* depth = nullptr;   // linear depth, > 0 on geometry, 0 = sky / off-screen
+  const float* depth = nullptr;  // linear depth, > 0 on geometry, 0 = sky / off-screen
   float kx = 0, cx = 0, ky = 0, cy = 0;
   bool perspective = true;
-  const float* zu = nullptr;      // depth slopes of the tangent frame (TangentArgs)
+  const float* zu = nullptr;  // depth slopes of the tangent frame (TangentArgs)
   const float* zv = nullptr;
-  float radiusScale = 0;          // R * pixels per unit at depth 1 (perspective) or R * pixels per unit
-  float maxRadiusPx = 1;          // the cap of radiusPx, >= 1
+  float radiusScale = 0;  // R * pixels per unit at depth 1 (perspective) or R * pixels per unit
+  float maxRadiusPx = 1;  // the cap of radiusPx, >= 1
   int directions = 1, steps = 1;
-  int patternSize = 1;            // >= 1; pixel (x, y) uses pattern entry (x % N, y % N)
+  int patternSize = 1;             // >= 1; pixel (x, y) uses pattern entry (x % N, y % N)
   std::ptrdiff_t tableRowLen = 0;  // >= RoundUp(width, 16)
-  const float* dirCos = nullptr;  // [((y % N) * directions + d) * tableRowLen + x]
+  const float* dirCos = nullptr;   // [((y % N) * directions + d) * tableRowLen + x]
   const float* dirSin = nullptr;
-  const float* jitter = nullptr;  // [(y % N) * tableRowLen + x], in (0, 1]
+  const float* jitter = nullptr;                     // [(y % N) * tableRowLen + x], in (0, 1]
   float radius2 = 0, invRadius2 = 0, invRadius = 0;  // R^2, 1/R^2, 1/R (0 for R = inf)
   float cosBias = 1, sinBias = 0;
   // Added to sin h0 (see kSinEpsilonUlps): clamp(depth * sinEpsilonPerDepth + sinEpsilonBase,
@@ -166,7 +166,7 @@ struct AoKernelArgs {
   const float* falloffTable = nullptr;  // kFalloffTable: W(i / (n - 1)), n = falloffTableSize >= 2;
                                         // only read at [i, i + 1], i in [0, n - 2]
   int falloffTableSize = 0;
-  float* out = nullptr;           // accessibility, stride outStride; rows written up to RoundUp(width, 16)
+  float* out = nullptr;  // accessibility, stride outStride; rows written up to RoundUp(width, 16)
   std::ptrdiff_t outStride = 0;
   std::int64_t* rowSteps = nullptr;  // [y]: sum over the row's working pixels of n (may be nullptr)
 };
@@ -177,13 +177,13 @@ struct AoKernelArgs {
 // on sky samples. Output columns up to 2 RoundUp(lowWidth, 16) - 1 are written; those >= width and
 // sky pixels get 1.
 struct UpsampleArgs {
-  int width = 0, height = 0;       // full resolution
+  int width = 0, height = 0;        // full resolution
   int lowWidth = 0, lowHeight = 0;  // ceil(width / 2), ceil(height / 2)
   const float* lowAo = nullptr;
   const float* lowGuide = nullptr;
   std::ptrdiff_t lowStride = 0;
-  const float* guide = nullptr;    // full-res guide, stride stride
-  float* out = nullptr;            // stride stride
+  const float* guide = nullptr;  // full-res guide, stride stride
+  float* out = nullptr;          // stride stride
   std::ptrdiff_t stride = 0;
 };
 
@@ -212,9 +212,9 @@ struct BlurKernelArgs {
 // exceeds the hemisphere's end by more: gtao_scalar.cpp states the equations).
 // rowSteps[y] receives the samples taken on the row (2 x slices x steps of each working pixel).
 struct GtaoParams {
-  bool bitmask = false;      // kGtaoBitmask
-  float thickness = 0;       // world units, > 0 (inf allowed): bitmask only
-  int sectors = 32;          // [1, 32]: bitmask only
+  bool bitmask = false;  // kGtaoBitmask
+  float thickness = 0;   // world units, > 0 (inf allowed): bitmask only
+  int sectors = 32;      // [1, 32]: bitmask only
 };
 // The SAO-family estimator (SsaoMethod::kSao) reads AoKernelArgs with `directions` = N samples:
 // dirCos/dirSin hold the spiral angle of sample i, 2 pi tau (i + 0.5) / N + rotation (rotation in

@@ -75,8 +75,8 @@ void TracePacket(const RayScene::Impl& impl, const Camera& camera, const int* px
       out[i] = PrimaryHit{};
       continue;
     }
-    out[i] = ResolveHit(impl, origins[i], glm::dvec3(glm::vec3(dirs[i])), rh.hit.geomID[i], rh.hit.instID[0][i], rh.hit.primID[i], rh.hit.u[i],
-                        rh.hit.v[i]);
+    out[i] = ResolveHit(impl, origins[i], glm::dvec3(glm::vec3(dirs[i])), rh.hit.geomID[i], rh.hit.instID[0][i],
+                        rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i]);
   }
 }
 

@@ -14,8 +14,8 @@ namespace ao {
 
 struct RawAoRays {
   std::vector<float> ox, oy, oz, dx, dy, dz;  // RayScene local frame, padded to whole 16-ray packets
-  std::vector<float> tfar;                     // local frame: the radius, or the falloff's random distance
-  std::vector<int> valid;                      // -1 active lane, 0 padding (Embree's valid mask)
+  std::vector<float> tfar;                    // local frame: the radius, or the falloff's random distance
+  std::vector<int> valid;                     // -1 active lane, 0 padding (Embree's valid mask)
   std::int64_t Count() const {
     std::int64_t n = 0;
     for (int v : valid) n += v != 0;

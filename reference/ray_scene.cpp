@@ -1,15 +1,14 @@
 // RayScene: builds the Embree scene of an ao::Scene (baked copies or instances, filter functions
 // only where materials call for them) and rebuilds hits from triangle vertices in double.
-#include "ray_scene_impl.h"
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <glm/gtc/matrix_inverse.hpp>
 #include <limits>
 
-#include <fmt/format.h>
-#include <glm/gtc/matrix_inverse.hpp>
-
 #include "ao/core/error.h"
+#include "ray_scene_impl.h"
 
 namespace ao {
 
@@ -78,7 +77,8 @@ void RejectOwnPrimitive(const RTCFilterFunctionNArguments* args) {
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] != -1) continue;
     if (std::int32_t(RTCHitN_primID(args->hit, n, i)) != ctx->originPrimitive) continue;
-    const int instance = RayScene::Impl::InstanceOfHit(RTCHitN_geomID(args->hit, n, i), RTCHitN_instID(args->hit, n, i, 0));
+    const int instance =
+        RayScene::Impl::InstanceOfHit(RTCHitN_geomID(args->hit, n, i), RTCHitN_instID(args->hit, n, i, 0));
     if (instance == ctx->originInstance) args->valid[i] = 0;
   }
 }
@@ -87,8 +87,8 @@ namespace {
 
 RTCGeometry NewTriangles(RTCDevice device, const std::vector<glm::vec3>& vertices, const Mesh& mesh) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), vertices.size()));
+  auto* vb = static_cast<float*>(
+      rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices.size()));
   auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                             3 * sizeof(unsigned), mesh.triangles.size()));
   if (vb == nullptr || ib == nullptr) return g;  // the device error is reported by the caller
@@ -136,8 +136,8 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects, const std::op
   Impl& im = *impl_;
   im.scene = &scene;
   if (effects.aoRaySides != "both" && effects.aoRaySides != "front")
-    throw Error(fmt::format("{}: effects.ao_ray_sides '{}' is not one of both, front", scene.source,
-                            effects.aoRaySides));
+    throw Error(
+        fmt::format("{}: effects.ao_ray_sides '{}' is not one of both, front", scene.source, effects.aoRaySides));
   const bool aoFront = effects.aoRaySides == "front";
   im.effects.aoRaySides = effects.aoRaySides;
 
@@ -145,8 +145,8 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects, const std::op
   for (std::size_t i = 0; i < scene.instances.size(); ++i) {
     const int m = scene.instances[i].mesh;
     if (m < 0 || std::size_t(m) >= scene.meshes.size())
-      throw Error(fmt::format("{}: instance {} ('{}') names mesh {} of {}", scene.source, i,
-                              scene.instances[i].node, m, scene.meshes.size()));
+      throw Error(fmt::format("{}: instance {} ('{}') names mesh {} of {}", scene.source, i, scene.instances[i].node, m,
+                              scene.meshes.size()));
     ++uses[std::size_t(m)];
   }
 
@@ -171,8 +171,8 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects, const std::op
 
   im.device = rtcNewDevice(nullptr);
   if (im.device == nullptr)
-    throw Error(fmt::format("{}: cannot create an Embree device (error {})", scene.source,
-                            int(rtcGetDeviceError(nullptr))));
+    throw Error(
+        fmt::format("{}: cannot create an Embree device (error {})", scene.source, int(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(im.device, ErrorCallback, &im);
   im.top = rtcNewScene(im.device);
   // Context filters: AO queries reject hits on their own triangle (RejectOwnPrimitive); Embree
@@ -196,8 +196,8 @@ RayScene::RayScene(const Scene& scene, const EffectsSpec& effects, const std::op
     fd->alphaTest = effects.alphaMask != Tristate::kOff && maskedMode;
     if (fd->alphaTest && mat->alphaTexture >= 0) {
       if (std::size_t(mat->alphaTexture) >= scene.textures.size())
-        throw Error(fmt::format("{}: material '{}' names texture {} of {}", scene.source, mat->name,
-                                mat->alphaTexture, scene.textures.size()));
+        throw Error(fmt::format("{}: material '{}' names texture {} of {}", scene.source, mat->name, mat->alphaTexture,
+                                scene.textures.size()));
       fd->texture = &scene.textures[std::size_t(mat->alphaTexture)];
     }
     const bool singleSided = effects.doubleSided == Tristate::kOff ||

@@ -2,16 +2,16 @@
 // data, and the hit-point reconstruction and ray-origin offset shared by the G-buffer and the AO.
 #pragma once
 
+#include <embree3/rtcore.h>
+
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
-
-#include <embree3/rtcore.h>
-#include <glm/glm.hpp>
 
 #include "ao/reference/ray_scene.h"
 
@@ -28,7 +28,7 @@ enum class RayKind : int { kPrimary = 0, kAo = 1 };
 struct RayContext {
   RTCIntersectContext embree;
   RayKind kind;
-  std::int32_t originInstance = -1;  // ao::Scene instance of the origin's triangle; -1: none
+  std::int32_t originInstance = -1;   // ao::Scene instance of the origin's triangle; -1: none
   std::int32_t originPrimitive = -1;  // triangle index within that instance's mesh
 };
 
@@ -63,8 +63,8 @@ struct FilterData {
 // One ao::Scene instance as Embree sees it.
 struct InstanceRecord {
   int mesh = -1;
-  bool present = false;    // false: mesh has no triangles, nothing attached
-  bool instanced = false;  // placed by an Embree instance of a shared mesh scene
+  bool present = false;                  // false: mesh has no triangles, nothing attached
+  bool instanced = false;                // placed by an Embree instance of a shared mesh scene
   std::vector<glm::vec3> localVertices;  // baked copies: vertices in the local frame, as Embree has them
   glm::dmat4 objectToLocal{1.0};         // instanced: object -> local frame, double
   glm::dmat4 localToObject{1.0};         // its inverse

@@ -2,11 +2,11 @@
 // Sobol points (Burley 2020), K independent replicates per pixel for the error bars, adaptive rounds.
 #include "ao/reference/reference.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
@@ -16,8 +16,8 @@
 #include "ao/core/sampling.h"
 #include "ao/core/statistics.h"
 #include "denormals.h"
-#include "ray_scene_impl.h"
 #include "raw_rays.h"
+#include "ray_scene_impl.h"
 
 namespace ao {
 
@@ -61,7 +61,8 @@ inline void SinCosTurns(float u, float& sinOut, float& cosOut) {
   const float t = (u4 - float(q) - 0.5f) * 1.57079632679489662f;
   const float t2 = t * t;
   const float st = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
-  const float ct = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800)))));
+  const float ct =
+      1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800)))));
   constexpr float kInvSqrt2 = 0.70710678118654752f;
   const float s0 = (st + ct) * kInvSqrt2, c0 = (ct - st) * kInvSqrt2;  // angle within the quarter turn
   // Selects instead of a table lookup, so that loops over samples vectorise.
@@ -192,10 +193,14 @@ class Sampler {
   float RandomFar(std::uint32_t fixedPoint) const {
     const float u = ToUnitFloat(fixedPoint);
     switch (s_.definition.falloff.kind) {
-      case Falloff::Kind::kQuadratic: return tfar_ * std::sqrt(u);  // W = 1 - s^2: s = sqrt(1 - u') ~ sqrt(u)
-      case Falloff::Kind::kLinear: return tfar_ * u;                // W = 1 - s
-      case Falloff::Kind::kPower: return tfar_ * float(std::pow(double(u), 1.0 / s_.definition.falloff.power));
-      case Falloff::Kind::kNone: break;
+      case Falloff::Kind::kQuadratic:
+        return tfar_ * std::sqrt(u);  // W = 1 - s^2: s = sqrt(1 - u') ~ sqrt(u)
+      case Falloff::Kind::kLinear:
+        return tfar_ * u;  // W = 1 - s
+      case Falloff::Kind::kPower:
+        return tfar_ * float(std::pow(double(u), 1.0 / s_.definition.falloff.power));
+      case Falloff::Kind::kNone:
+        break;
     }
     return tfar_;
   }
@@ -385,10 +390,10 @@ double PilotStopFactor(int k) {
 
 // Shared by the image and the single-pixel path so both give identical values.
 struct RoundRule {
-  std::int64_t sppCap;      // per stage
-  std::int64_t minSpp;      // pilot minimum
-  std::int64_t floorSpp;    // pilot minimum when it shows no variation
-  double stopFactor;        // c_K
+  std::int64_t sppCap;    // per stage
+  std::int64_t minSpp;    // pilot minimum
+  std::int64_t floorSpp;  // pilot minimum when it shows no variation
+  double stopFactor;      // c_K
 };
 
 // One round for one pixel: the next batch of its current stage, then the stopping rule.
@@ -452,7 +457,8 @@ std::uint64_t SequenceIndex(int g, int w, int h, std::size_t i) {
   const auto wi = std::size_t(w);
   const int x = int(i % wi), y = int(i / wi);
   const int w0 = w - 2 * g, h0 = h - 2 * g;
-  if (x >= g && y >= g && x < g + w0 && y < g + h0) return std::uint64_t(y - g) * std::uint64_t(w0) + std::uint64_t(x - g);
+  if (x >= g && y >= g && x < g + w0 && y < g + h0)
+    return std::uint64_t(y - g) * std::uint64_t(w0) + std::uint64_t(x - g);
   return std::uint64_t(w0) * std::uint64_t(h0) + std::uint64_t(i);
 }
 
@@ -467,9 +473,10 @@ void ReferenceSettings::Validate() const {
   if (replicates < 2 || replicates > kMaxReplicates)
     throw Error(fmt::format("reference: replicates {} must be in [2, {}]", replicates, kMaxReplicates));
   if (batchSpp < replicates || batchSpp % replicates != 0)
-    throw Error(fmt::format("reference: batch {} must be a positive multiple of the replicates ({})", batchSpp,
-                            replicates));
-  if (spp < 1 || spp >= (std::int64_t(1) << 31)) throw Error(fmt::format("reference: spp {} must be in [1, 2^31)", spp));
+    throw Error(
+        fmt::format("reference: batch {} must be a positive multiple of the replicates ({})", batchSpp, replicates));
+  if (spp < 1 || spp >= (std::int64_t(1) << 31))
+    throw Error(fmt::format("reference: spp {} must be in [1, 2^31)", spp));
   if (!(stderrTarget >= 0.0) || !std::isfinite(stderrTarget))
     throw Error(fmt::format("reference: stderr_target {} must be >= 0 and finite", stderrTarget));
   if (!(timeBudgetS >= 0.0) || !std::isfinite(timeBudgetS))
@@ -478,9 +485,7 @@ void ReferenceSettings::Validate() const {
   if (seedGuardBand < 0) throw Error(fmt::format("reference: seed guard band {} must be >= 0", seedGuardBand));
 }
 
-std::int64_t ReferenceSettings::EffectiveMinSpp() const {
-  return RoundUp(minSpp > 0 ? minSpp : batchSpp, replicates);
-}
+std::int64_t ReferenceSettings::EffectiveMinSpp() const { return RoundUp(minSpp > 0 ? minSpp : batchSpp, replicates); }
 
 // Why 2.15/target: a pilot whose rays all miss (or all hit) reports stderr 0 and would stop at
 // once. With n independent samples, an occluder covering a fraction p of the (weighted) hemisphere
@@ -547,8 +552,8 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   settings.Validate();
   if (hits.width != camera.width || hits.height != camera.height ||
       hits.hits.size() != std::size_t(hits.width) * std::size_t(hits.height))
-    throw Error(fmt::format("reference: primary hits {}x{} do not match the camera's {}x{}", hits.width,
-                            hits.height, camera.width, camera.height));
+    throw Error(fmt::format("reference: primary hits {}x{} do not match the camera's {}x{}", hits.width, hits.height,
+                            camera.width, camera.height));
   if (2 * settings.seedGuardBand >= std::min(hits.width, hits.height))
     throw Error(fmt::format("reference: seed guard band {} leaves no inner pixel of the {}x{} image",
                             settings.seedGuardBand, hits.width, hits.height));
@@ -564,8 +569,10 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   std::vector<double> sums(count * std::size_t(k), 0.0);
   std::vector<std::int64_t> active;
   for (std::size_t i = 0; i < count; ++i) {
-    if (hits.hits[i].IsSky()) state[i].done = true;
-    else active.push_back(std::int64_t(i));
+    if (hits.hits[i].IsSky())
+      state[i].done = true;
+    else
+      active.push_back(std::int64_t(i));
   }
   ReferenceResult result;
   ReferenceStats& st = result.stats;
@@ -733,7 +740,8 @@ std::int64_t TraceRaw(const RayScene& scene, const RawAoRays& rays, RawQuery que
         alignas(64) RTCRay16 ray;
         FillRawPacket(rays, o, ray, valid);
         rtcOccluded16(valid, impl.top, &ctx.embree, &ray);
-        for (int i = 0; i < 16; ++i) occluded += valid[i] != 0 && ray.tfar[i] == -std::numeric_limits<float>::infinity();
+        for (int i = 0; i < 16; ++i)
+          occluded += valid[i] != 0 && ray.tfar[i] == -std::numeric_limits<float>::infinity();
       } else {
         alignas(64) RTCRayHit16 rh;
         FillRawPacket(rays, o, rh.ray, valid);

@@ -1,35 +1,42 @@
 // AO definitions and presets (DESIGN.md §1).
 #include "ao/core/ao_definition.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
-
-#include <fmt/format.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
 
 namespace ao {
 
-namespace {
-}
+namespace {}
 
 double Falloff::Eval(double s) const {
   switch (kind) {
-    case Kind::kNone: return 1.0;
-    case Kind::kQuadratic: return 1.0 - s * s;
-    case Kind::kLinear: return 1.0 - s;
-    case Kind::kPower: return 1.0 - std::pow(s, power);
+    case Kind::kNone:
+      return 1.0;
+    case Kind::kQuadratic:
+      return 1.0 - s * s;
+    case Kind::kLinear:
+      return 1.0 - s;
+    case Kind::kPower:
+      return 1.0 - std::pow(s, power);
   }
   return 1.0;
 }
 
 std::string Falloff::Name() const {
   switch (kind) {
-    case Kind::kNone: return "none";
-    case Kind::kQuadratic: return "quadratic";
-    case Kind::kLinear: return "linear";
-    case Kind::kPower: return fmt::format("power:{}", power);
+    case Kind::kNone:
+      return "none";
+    case Kind::kQuadratic:
+      return "quadratic";
+    case Kind::kLinear:
+      return "linear";
+    case Kind::kPower:
+      return fmt::format("power:{}", power);
   }
   return "none";
 }
@@ -37,8 +44,14 @@ std::string Falloff::Name() const {
 Falloff Falloff::Parse(const std::string& text) {
   Falloff f;
   if (text == "none") return f;
-  if (text == "quadratic") { f.kind = Kind::kQuadratic; return f; }
-  if (text == "linear") { f.kind = Kind::kLinear; return f; }
+  if (text == "quadratic") {
+    f.kind = Kind::kQuadratic;
+    return f;
+  }
+  if (text == "linear") {
+    f.kind = Kind::kLinear;
+    return f;
+  }
   if (text.rfind("power:", 0) == 0) {
     const std::string num = text.substr(6);
     char* end = nullptr;

@@ -1,12 +1,12 @@
 // AO images from other tools (ao_image_input.h).
 #include "ao/core/ao_image_input.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/image_codec.h"
@@ -21,9 +21,7 @@ std::string Lower(std::string s) {
 }
 
 // IEC 61966-2-1: the sRGB encoding's inverse.
-float SrgbToLinear(float v) {
-  return v <= 0.04045f ? v / 12.92f : float(std::pow((double(v) + 0.055) / 1.055, 2.4));
-}
+float SrgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : float(std::pow((double(v) + 0.055) / 1.055, 2.4)); }
 
 void CheckUnitRange(const std::string& path, const std::string& channel, Plane& p) {
   for (int y = 0; y < p.height; ++y)
@@ -53,9 +51,10 @@ AoImage ReadAoInput(const std::string& path, const AoInputOptions& o) {
     if (p == nullptr) {
       std::string names;
       for (const auto& [name, plane] : in.channels) names += (names.empty() ? "" : ", ") + name;
-      throw Error(fmt::format("{}: no channel '{}' (the file has: {}); name the one that holds accessibility with "
-                              "--test-channel/--reference-channel",
-                              path, channel, names));
+      throw Error(
+          fmt::format("{}: no channel '{}' (the file has: {}); name the one that holds accessibility with "
+                      "--test-channel/--reference-channel",
+                      path, channel, names));
     }
     if (channel == "Y") return ReadAoExr(path);  // aoval's own: stderr, spp and attributes too
     AoImage out;
@@ -64,18 +63,24 @@ AoImage ReadAoInput(const std::string& path, const AoInputOptions& o) {
     return out;
   }
   if (o.transfer == AoTransfer::kUnstated)
-    throw UsageError(fmt::format("{}: a {} file does not say how its values encode accessibility; state it with "
-                                 "--transfer linear (the stored value is A) or --transfer srgb",
-                                 path, ext.empty() ? std::string("non-EXR") : ext.substr(1)));
+    throw UsageError(
+        fmt::format("{}: a {} file does not say how its values encode accessibility; state it with "
+                    "--transfer linear (the stored value is A) or --transfer srgb",
+                    path, ext.empty() ? std::string("non-EXR") : ext.substr(1)));
   ImageReader reader = ImageReader::OpenFile(path);
   if (reader.Depth() > 1) throw Error(fmt::format("{}: a volume image, not an AO image", path));
   int channel = 0;
   const std::string c = o.channel;
-  if (c == "R" || c == "r" || c == "Y" || c.empty()) channel = 0;
-  else if (c == "G" || c == "g") channel = 1;
-  else if (c == "B" || c == "b") channel = 2;
-  else if (c == "A" || c == "a") channel = reader.AlphaChannel() >= 0 ? reader.AlphaChannel() : reader.Channels();
-  else throw UsageError(fmt::format("{}: channel '{}' must be R, G, B, A or Y for a {} file", path, c, ext.substr(1)));
+  if (c == "R" || c == "r" || c == "Y" || c.empty())
+    channel = 0;
+  else if (c == "G" || c == "g")
+    channel = 1;
+  else if (c == "B" || c == "b")
+    channel = 2;
+  else if (c == "A" || c == "a")
+    channel = reader.AlphaChannel() >= 0 ? reader.AlphaChannel() : reader.Channels();
+  else
+    throw UsageError(fmt::format("{}: channel '{}' must be R, G, B, A or Y for a {} file", path, c, ext.substr(1)));
   if (channel >= reader.Channels())
     throw UsageError(fmt::format("{}: no channel {} (the file has {} channel(s))", path, c, reader.Channels()));
   AoImage out;

@@ -5,13 +5,13 @@
 // translated, which the invariance tests use (DESIGN.md §6); `flip=1` reverses every winding.
 #include "ao/core/builtin.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <utility>
-
-#include <fmt/format.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
@@ -138,10 +138,12 @@ Camera Persp(glm::dvec3 eye, glm::dvec3 target, double fovDeg) {
 const std::vector<Spec>& Specs() {
   static const std::vector<Spec> specs = [] {
     std::vector<Spec> s;
-    s.push_back({{"plane", "open plane y = 0 (A = 1 under every definition)",
+    s.push_back({{"plane",
+                  "open plane y = 0 (A = 1 under every definition)",
                   {{"size", 400.0, "half-width of the square, world units"},
                    {"yfov_deg", 50.0, "vertical field of view, degrees"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double L = P(p, "size");
                    const int m = b.NewMesh("plane");
@@ -149,11 +151,13 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0.0, 1.7, 3.1}, {0.0, 0.0, -0.6}, P(p, "yfov_deg"));
                    radius = 1.0;
                  }});
-    s.push_back({{"crease", "floor y = 0 (x >= 0) and a second face at interior angle phi about the z axis; "
-                            "O_cos = (1 + cos phi)/2, O_uni = 1 - phi/pi",
+    s.push_back({{"crease",
+                  "floor y = 0 (x >= 0) and a second face at interior angle phi about the z axis; "
+                  "O_cos = (1 + cos phi)/2, O_uni = 1 - phi/pi",
                   {{"angle_deg", 90.0, "interior opening angle phi, degrees, (0, 180]"},
                    {"size", 400.0, "extent of each face from the edge, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double phi = Deg(P(p, "angle_deg"));
                    if (!(phi > 0.0 && phi <= kPi)) throw Error("builtin:crease: angle_deg must be in (0, 180]");
@@ -169,11 +173,13 @@ const std::vector<Spec>& Specs() {
                    cam = Persp(bis * 2.3 + glm::dvec3(0, 0, 1.9), bis * 0.35, 55.0);
                    radius = 1.0;
                  }});
-    s.push_back({{"parallel_plane", "floor y = 0 under a parallel ceiling at height h; R > h: "
-                                    "O_cos = 1 - (h/R)^2, O_uni = 1 - h/R",
+    s.push_back({{"parallel_plane",
+                  "floor y = 0 under a parallel ceiling at height h; R > h: "
+                  "O_cos = 1 - (h/R)^2, O_uni = 1 - h/R",
                   {{"height", 0.37, "ceiling height h, world units"},
                    {"size", 400.0, "half-width of both planes, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double h = P(p, "height"), L = P(p, "size");
                    if (!(h > 0.0)) throw Error("builtin:parallel_plane: height must be positive");
@@ -184,11 +190,13 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0, 0.8 * h, 0}, {0, 0, -1.2 * h}, 70.0);
                    radius = 1.0;
                  }});
-    s.push_back({{"wall", "floor y = 0 meeting a wall x = 0 (x >= 0 side); point at distance x, k = x/R < 1: "
-                          "O_cos = (acos k - k sqrt(1 - k^2))/pi",
+    s.push_back({{"wall",
+                  "floor y = 0 meeting a wall x = 0 (x >= 0 side); point at distance x, k = x/R < 1: "
+                  "O_cos = (acos k - k sqrt(1 - k^2))/pi",
                   {{"size", 400.0, "extent of floor and wall, world units"},
                    {"radius", 1.0, "default AO radius R, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double L = P(p, "size");
                    const int f = b.NewMesh("floor");
@@ -198,13 +206,15 @@ const std::vector<Spec>& Specs() {
                    radius = P(p, "radius");
                    cam = Persp({1.9 * radius, 1.3 * radius, 0.0}, {0.4 * radius, 0.0, 0.0}, 60.0);
                  }});
-    s.push_back({{"sphere", "sphere of radius r, centre at height c above the plane y = 0 (c > r); "
-                            "O_cos = cos(theta) (r/d)^2, O_uni = 1 - sqrt(1 - (r/d)^2)",
+    s.push_back({{"sphere",
+                  "sphere of radius r, centre at height c above the plane y = 0 (c > r); "
+                  "O_cos = cos(theta) (r/d)^2, O_uni = 1 - sqrt(1 - (r/d)^2)",
                   {{"radius", 0.37, "sphere radius r, world units"},
                    {"centre_height", 0.93, "height c of the sphere's centre, world units"},
                    {"slices", 256.0, "tessellation around the vertical axis"},
                    {"size", 400.0, "half-width of the plane, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double r = P(p, "radius"), c = P(p, "centre_height"), L = P(p, "size");
                    const int slices = int(P(p, "slices"));
@@ -217,12 +227,14 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0, 3.2 * c, 2.6 * c}, {0, 0, 0}, 55.0);
                    radius = std::numeric_limits<double>::infinity();
                  }});
-    s.push_back({{"heightfield", "terrain y = f(x, z) from a sum of sines on a grid; orthographic camera "
-                                 "straight down the y axis (HBAO integrates its uniform AO exactly)",
+    s.push_back({{"heightfield",
+                  "terrain y = f(x, z) from a sum of sines on a grid; orthographic camera "
+                  "straight down the y axis (HBAO integrates its uniform AO exactly)",
                   {{"size", 4.0, "half-width of the terrain, world units"},
                    {"amplitude", 0.37, "height scale, world units"},
                    {"grid", 256.0, "quads per side"}}},
-                 256, 256,
+                 256,
+                 256,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double L = P(p, "size"), a = P(p, "amplitude");
                    const int n = int(P(p, "grid"));
@@ -249,20 +261,23 @@ const std::vector<Spec>& Specs() {
                    cam.orthoHeight = 1.2 * L;
                    radius = 1.0;
                  }});
-    s.push_back({{"box_room", "closed room with a table-like block and a pillar; camera inside",
+    s.push_back({{"box_room",
+                  "closed room with a table-like block and a pillar; camera inside",
                   {{"width", 4.7, "room width (x), world units"},
                    {"depth", 6.1, "room depth (z), world units"},
                    {"height", 2.9, "room height, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double W = 0.5 * P(p, "width"), D = 0.5 * P(p, "depth"), H = P(p, "height");
                    const int r = b.NewMesh("room");
-                   b.Quad(r, {-W, 0, -D}, {W, 0, -D}, {W, 0, D}, {-W, 0, D}, 8);   // floor; the room is double-sided, winding is irrelevant
-                   b.Quad(r, {-W, H, D}, {W, H, D}, {W, H, -D}, {-W, H, -D}, 8);   // ceiling
-                   b.Quad(r, {-W, 0, -D}, {-W, H, -D}, {W, H, -D}, {W, 0, -D}, 8); // back wall
-                   b.Quad(r, {W, 0, D}, {W, H, D}, {-W, H, D}, {-W, 0, D}, 8);     // front wall
-                   b.Quad(r, {-W, 0, D}, {-W, H, D}, {-W, H, -D}, {-W, 0, -D}, 8); // left wall
-                   b.Quad(r, {W, 0, -D}, {W, H, -D}, {W, H, D}, {W, 0, D}, 8);     // right wall
+                   b.Quad(r, {-W, 0, -D}, {W, 0, -D}, {W, 0, D}, {-W, 0, D},
+                          8);  // floor; the room is double-sided, winding is irrelevant
+                   b.Quad(r, {-W, H, D}, {W, H, D}, {W, H, -D}, {-W, H, -D}, 8);    // ceiling
+                   b.Quad(r, {-W, 0, -D}, {-W, H, -D}, {W, H, -D}, {W, 0, -D}, 8);  // back wall
+                   b.Quad(r, {W, 0, D}, {W, H, D}, {-W, H, D}, {-W, 0, D}, 8);      // front wall
+                   b.Quad(r, {-W, 0, D}, {-W, H, D}, {-W, H, -D}, {-W, 0, -D}, 8);  // left wall
+                   b.Quad(r, {W, 0, -D}, {W, H, -D}, {W, H, D}, {W, 0, D}, 8);      // right wall
                    const int t = b.NewMesh("block");
                    b.Box(t, {-0.9, 0, -1.9}, {0.7, 0.73, -0.8});
                    const int c = b.NewMesh("pillar");
@@ -270,10 +285,12 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0.3, 1.6, 0.9 * D}, {-0.1, 0.5, -D}, 65.0);
                    radius = 0.75;
                  }});
-    s.push_back({{"demo", "objects resting on a floor in a corner: a sphere, boxes, a pillar, a thin fin "
-                          "floating in front of a wall (halos), a low-poly cylinder",
+    s.push_back({{"demo",
+                  "objects resting on a floor in a corner: a sphere, boxes, a pillar, a thin fin "
+                  "floating in front of a wall (halos), a low-poly cylinder",
                   {}},
-                 480, 320,
+                 480,
+                 320,
                  [](Builder& b, const Params&, Camera& cam, double& radius) {
                    const double L = 6.0;
                    const int f = b.NewMesh("floor");
@@ -297,13 +314,16 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({1.2, 2.2, 4.3}, {-0.3, 0.55, -1.2}, 50.0);
                    radius = 0.8;
                  }});
-    s.push_back({{"fence", "thin occluders on a floor: a row of poles, a picket fence and a fin a few pixels wide",
+    s.push_back({{"fence",
+                  "thin occluders on a floor: a row of poles, a picket fence and a fin a few pixels wide",
                   {{"pole_radius", 0.023, "radius of the poles, world units"},
                    {"fin_thickness", 0.011, "thickness of the fin and the pickets, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double r = P(p, "pole_radius"), t = P(p, "fin_thickness");
-                   if (!(r > 0.0 && t > 0.0)) throw Error("builtin:fence: pole_radius and fin_thickness must be positive");
+                   if (!(r > 0.0 && t > 0.0))
+                     throw Error("builtin:fence: pole_radius and fin_thickness must be positive");
                    const int f = b.NewMesh("floor");
                    b.Quad(f, {-8, 0, 8}, {8, 0, 8}, {8, 0, -8}, {-8, 0, -8}, 8);
                    const int poles = b.NewMesh("poles");
@@ -319,10 +339,12 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0.2, 1.4, 3.3}, {0.0, 0.3, 0.0}, 55.0);
                    radius = 0.5;
                  }});
-    s.push_back({{"halo", "a slab floating in front of a wall and a sphere hovering over the floor: depth "
-                          "discontinuities where screen-space AO draws halos",
+    s.push_back({{"halo",
+                  "a slab floating in front of a wall and a sphere hovering over the floor: depth "
+                  "discontinuities where screen-space AO draws halos",
                   {{"gap", 0.37, "distance of the slab from the wall, world units"}}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params& p, Camera& cam, double& radius) {
                    const double gap = P(p, "gap");
                    if (!(gap > 0.0)) throw Error("builtin:halo: gap must be positive");
@@ -337,10 +359,12 @@ const std::vector<Spec>& Specs() {
                    cam = Persp({0.0, 1.5, 3.7}, {0.0, 1.0, -1.5}, 55.0);
                    radius = 0.9;
                  }});
-    s.push_back({{"degenerate", "a floor whose tessellation includes zero-area triangles (repeated vertices, "
-                                "collinear vertices) and needle-thin slivers, under a box",
+    s.push_back({{"degenerate",
+                  "a floor whose tessellation includes zero-area triangles (repeated vertices, "
+                  "collinear vertices) and needle-thin slivers, under a box",
                   {}},
-                 320, 240,
+                 320,
+                 240,
                  [](Builder& b, const Params&, Camera& cam, double& radius) {
                    const int f = b.NewMesh("floor");
                    b.Quad(f, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5}, 16);

@@ -1,9 +1,9 @@
 // Camera conventions (see camera.h): right-handed view space looking down -z, pixel (0,0) top-left.
 #include "ao/core/camera.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "ao/core/error.h"
@@ -22,8 +22,8 @@ Camera Camera::LookAt(glm::dvec3 eye, glm::dvec3 target, glm::dvec3 up) {
   Camera cam;
   const glm::dvec3 right = side / sideLen;
   const glm::dvec3 trueUp = glm::cross(right, f);
-  cam.cameraToWorld = glm::dmat4(glm::dvec4(right, 0.0), glm::dvec4(trueUp, 0.0), glm::dvec4(-f, 0.0),
-                                 glm::dvec4(eye, 1.0));
+  cam.cameraToWorld =
+      glm::dmat4(glm::dvec4(right, 0.0), glm::dvec4(trueUp, 0.0), glm::dvec4(-f, 0.0), glm::dvec4(eye, 1.0));
   return cam;
 }
 
@@ -70,8 +70,10 @@ Camera Camera::WithGuardBand(int guardPx) const {
   c.width = width + 2 * guardPx;
   c.height = height + 2 * guardPx;
   const double grow = double(c.height) / double(height);  // the image plane's extent grows with the pixels
-  if (projection == Projection::kPerspective) c.yfovRad = 2.0 * std::atan(std::tan(0.5 * yfovRad) * grow);
-  else c.orthoHeight = orthoHeight * grow;
+  if (projection == Projection::kPerspective)
+    c.yfovRad = 2.0 * std::atan(std::tan(0.5 * yfovRad) * grow);
+  else
+    c.orthoHeight = orthoHeight * grow;
   return c;
 }
 

@@ -3,11 +3,11 @@
 // column-major column-vector matrices, so the 16 floats are copied straight across.
 #include "ao/core/gbuffer.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -20,8 +20,10 @@ void GBuffer::Allocate(const Camera& cam, bool withShading) {
   const int w = cam.width, h = cam.height;
   depth = Plane(w, h, 0.0f);
   nx = ny = nz = px = py = pz = Plane(w, h, 0.0f);
-  if (withShading) snx = sny = snz = Plane(w, h, 0.0f);
-  else snx = sny = snz = Plane();
+  if (withShading)
+    snx = sny = snz = Plane(w, h, 0.0f);
+  else
+    snx = sny = snz = Plane();
   id = IdPlane(w, h, -1);
 }
 
@@ -95,7 +97,8 @@ void WriteGBuffer(const std::string& path, const GBuffer& g) {
   img.floatAttributes["aoval:yfovRad"] = float(g.camera.yfovRad);
   img.floatAttributes["aoval:orthoHeight"] = float(g.camera.orthoHeight);
   if (g.aoRadiusWorld) img.floatAttributes[kAoRadiusAttribute] = float(*g.aoRadiusWorld);
-  img.stringAttributes["aoval:camera"] = "view space right-handed, looking down -z; Z = linear depth; sky: id = -1, Z = 0";
+  img.stringAttributes["aoval:camera"] =
+      "view space right-handed, looking down -z; Z = linear depth; sky: id = -1, Z = 0";
   WriteExr(path, img);
 }
 
@@ -116,9 +119,12 @@ GBuffer ReadGBuffer(const std::string& path) {
   cam.cameraToWorld = Orthonormalise(glm::inverse(worldToCamera));
   auto proj = img.stringAttributes.find("aoval:projection");
   if (proj != img.stringAttributes.end()) {
-    if (proj->second == "perspective") cam.projection = Projection::kPerspective;
-    else if (proj->second == "orthographic") cam.projection = Projection::kOrthographic;
-    else throw Error(fmt::format("{}: aoval:projection '{}' is not perspective or orthographic", path, proj->second));
+    if (proj->second == "perspective")
+      cam.projection = Projection::kPerspective;
+    else if (proj->second == "orthographic")
+      cam.projection = Projection::kOrthographic;
+    else
+      throw Error(fmt::format("{}: aoval:projection '{}' is not perspective or orthographic", path, proj->second));
     auto f = img.floatAttributes.find("aoval:yfovRad");
     auto o = img.floatAttributes.find("aoval:orthoHeight");
     if (f != img.floatAttributes.end()) cam.yfovRad = f->second;
@@ -126,7 +132,8 @@ GBuffer ReadGBuffer(const std::string& path) {
   } else {
     auto w2n = img.matrixAttributes.find("worldToNDC");
     if (w2n == img.matrixAttributes.end())
-      throw Error(fmt::format("{}: header has neither aoval:projection nor worldToNDC; cannot recover the camera", path));
+      throw Error(
+          fmt::format("{}: header has neither aoval:projection nor worldToNDC; cannot recover the camera", path));
     const glm::dmat4 p = FromFloats(w2n->second) * glm::inverse(worldToCamera);
     if (std::abs(p[2][3] + 1.0) < 1e-3 && std::abs(p[3][3]) < 1e-3) {
       cam.projection = Projection::kPerspective;
@@ -167,8 +174,8 @@ GBuffer ReadGBuffer(const std::string& path) {
       if (sky) continue;
       g.depth(x, y) = d;
       g.id(x, y) = idp ? std::int32_t((*idp)(x, y)) : 0;
-      glm::dvec3 p = haveP ? glm::dvec3((*pch[0])(x, y), (*pch[1])(x, y), (*pch[2])(x, y))
-                           : cam.ViewPosition(x + 0.5, y + 0.5, d);
+      glm::dvec3 p =
+          haveP ? glm::dvec3((*pch[0])(x, y), (*pch[1])(x, y), (*pch[2])(x, y)) : cam.ViewPosition(x + 0.5, y + 0.5, d);
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
         throw Error(fmt::format("{}: P is not finite at pixel ({}, {})", path, x, y));
       g.px(x, y) = float(p.x), g.py(x, y) = float(p.y), g.pz(x, y) = float(p.z);

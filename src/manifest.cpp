@@ -2,13 +2,13 @@
 // errors naming the manifest and the key path, so a typo never silently falls back to a default.
 #include "ao/core/manifest.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "ao/core/ao_definition.h"
 #include "ao/core/builtin.h"
@@ -28,7 +28,8 @@ namespace {
 // Reads fields of one JSON object and refuses keys nobody asked for.
 class Section {
  public:
-  Section(const json& j, std::string origin, std::string where) : j_(j), origin_(std::move(origin)), where_(std::move(where)) {
+  Section(const json& j, std::string origin, std::string where)
+      : j_(j), origin_(std::move(origin)), where_(std::move(where)) {
     if (!j.is_object()) Fail(where_.empty() ? "the manifest" : where_, "must be an object");
   }
   ~Section() = default;
@@ -46,9 +47,12 @@ class Section {
     const json* v = Get(key);
     if (!v) return std::nullopt;
     double d;
-    if (allowInf && v->is_string() && v->get<std::string>() == "inf") d = std::numeric_limits<double>::infinity();
-    else if (!v->is_number()) Fail(Path(key), allowInf ? "must be a number or \"inf\"" : "must be a number");
-    else d = v->get<double>();
+    if (allowInf && v->is_string() && v->get<std::string>() == "inf")
+      d = std::numeric_limits<double>::infinity();
+    else if (!v->is_number())
+      Fail(Path(key), allowInf ? "must be a number or \"inf\"" : "must be a number");
+    else
+      d = v->get<double>();
     if (!(d >= lo && d <= hi) && !(allowInf && std::isinf(d) && d > 0))
       Fail(Path(key), fmt::format("{} is outside [{}, {}]", d, lo, hi));
     return d;
@@ -58,7 +62,8 @@ class Section {
     if (!v) return std::nullopt;
     if (!v->is_number_integer()) Fail(Path(key), "must be an integer");
     const std::int64_t i = v->is_number_unsigned() && v->get<std::uint64_t>() > std::uint64_t(INT64_MAX)
-                               ? INT64_MAX : v->get<std::int64_t>();
+                               ? INT64_MAX
+                               : v->get<std::int64_t>();
     if (i < lo || i > hi) Fail(Path(key), fmt::format("{} is outside [{}, {}]", i, lo, hi));
     return i;
   }
@@ -90,8 +95,7 @@ class Section {
   // Call last: every key present must have been read.
   void Finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (std::find(seen_.begin(), seen_.end(), it.key()) == seen_.end())
-        Fail(Path(it.key()), "unknown key");
+      if (std::find(seen_.begin(), seen_.end(), it.key()) == seen_.end()) Fail(Path(it.key()), "unknown key");
   }
 
  private:
@@ -222,7 +226,8 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
   if (auto d = top.String("description")) m.description = *d;
   const json* model = top.Get("model");
   const json* builtin = top.Get("builtin");
-  if ((model != nullptr) == (builtin != nullptr)) top.Fail("model/builtin", "exactly one of \"model\" and \"builtin\" is required");
+  if ((model != nullptr) == (builtin != nullptr))
+    top.Fail("model/builtin", "exactly one of \"model\" and \"builtin\" is required");
   if (model) {
     if (!model->is_string() || model->get<std::string>().empty()) top.Fail("model", "must be a non-empty path string");
     const fs::path p(model->get<std::string>());
@@ -279,7 +284,8 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
     if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number_integer() || !(*r)[1].is_number_integer())
       top.Fail("resolution", "must be [width, height] integers");
     const std::int64_t w = (*r)[0].get<std::int64_t>(), h = (*r)[1].get<std::int64_t>();
-    if (w < 1 || h < 1 || w > 16384 || h > 16384) top.Fail("resolution", fmt::format("{}x{} is outside 1..16384", w, h));
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+      top.Fail("resolution", fmt::format("{}x{} is outside 1..16384", w, h));
     m.resolution = std::array<int, 2>{int(w), int(h)};
   }
   if (const json* a = top.Get("ao")) {
@@ -288,7 +294,11 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
     m.ao.radius = s.Number("radius", 1e-30, 1e30, true);
     m.ao.falloff = s.String("falloff");
     if (m.ao.falloff) {
-      try { Falloff::Parse(*m.ao.falloff); } catch (const Error& e) { s.Fail("ao.falloff", e.what()); }
+      try {
+        Falloff::Parse(*m.ao.falloff);
+      } catch (const Error& e) {
+        s.Fail("ao.falloff", e.what());
+      }
     }
     m.ao.weighting = s.String("weighting", {"uniform", "cosine"});
     m.ao.angleBiasDeg = s.Number("angle_bias_deg", 0.0, 89.999);
@@ -316,7 +326,11 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
     m.hbao.angleBiasDeg = s.Number("angle_bias_deg", 0.0, 89.999);
     m.hbao.falloff = s.String("falloff");
     if (m.hbao.falloff) {
-      try { Falloff::Parse(*m.hbao.falloff); } catch (const Error& e) { s.Fail("hbao.falloff", e.what()); }
+      try {
+        Falloff::Parse(*m.hbao.falloff);
+      } catch (const Error& e) {
+        s.Fail("hbao.falloff", e.what());
+      }
     }
     m.hbao.radius = s.Number("radius", 1e-30, 1e30, true);
     m.hbao.normals = s.String("normals", {"gbuffer", "reconstruct"});
@@ -327,7 +341,8 @@ Manifest ParseManifest(const json& root, const std::string& origin, const std::s
   }
   if (const json* ms = top.Get("methods")) {
     const std::vector<std::string> known = {"hbao", "gtao", "gtao-bitmask", "sao"};
-    if (!ms->is_array() || ms->empty()) top.Fail("methods", "must be a non-empty list of method names (hbao, gtao, gtao-bitmask, sao)");
+    if (!ms->is_array() || ms->empty())
+      top.Fail("methods", "must be a non-empty list of method names (hbao, gtao, gtao-bitmask, sao)");
     for (const json& v : *ms) {
       const std::string name = v.is_string() ? v.get<std::string>() : v.dump();
       if (!v.is_string() || std::find(known.begin(), known.end(), name) == known.end())
@@ -462,7 +477,8 @@ ResolvedScene ResolveScene(const Manifest& manifest, std::optional<std::array<in
   } else {
     out.scene = named([&] { return LoadModel(manifest.model); });
     const double diag = out.scene.WorldBounds().Diagonal();
-    if (!(diag > 0.0) || !std::isfinite(diag)) throw Error(fmt::format("{}: the model's bounds are empty or not finite", manifest.model));
+    if (!(diag > 0.0) || !std::isfinite(diag))
+      throw Error(fmt::format("{}: the model's bounds are empty or not finite", manifest.model));
     out.defaultRadiusWorld = 0.05 * diag;  // 5% of the diagonal: local contact shadows, not sky visibility
   }
   const CameraSpec& cs = manifest.camera;
@@ -476,8 +492,8 @@ ResolvedScene ResolveScene(const Manifest& manifest, std::optional<std::array<in
     haveCamera = true;
   } else if (cs.kind == CameraSpec::Kind::kGltfCamera) {
     if (cs.gltfCamera >= int(out.scene.cameras.size()))
-      throw Error(fmt::format("{}: camera.gltf_camera {} does not exist (the model has {} cameras)", origin, cs.gltfCamera,
-                              out.scene.cameras.size()));
+      throw Error(fmt::format("{}: camera.gltf_camera {} does not exist (the model has {} cameras)", origin,
+                              cs.gltfCamera, out.scene.cameras.size()));
     const ModelCamera& mc = out.scene.cameras[std::size_t(cs.gltfCamera)];
     cam.cameraToWorld = mc.cameraToWorld;
     cam.projection = mc.projection;

@@ -1,12 +1,11 @@
 // Memory budget (see memory.h).
 #include "ao/core/memory.h"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 

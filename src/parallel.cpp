@@ -1,13 +1,13 @@
 // TBB wrapper: fixed-grain chunking with simple_partitioner, so chunking never depends on threads.
 #include "ao/core/parallel.h"
 
-#include <algorithm>
-#include <thread>
-
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <thread>
 
 #include "ao/core/error.h"
 

@@ -1,10 +1,10 @@
 // JSON run records and file helpers.
 #include "ao/core/run_record.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -31,7 +31,8 @@ namespace {
 bool AllFinite(const nlohmann::json& j) {
   if (j.is_number_float()) return std::isfinite(j.get<double>());
   if (j.is_structured())
-    for (const auto& v : j) if (!AllFinite(v)) return false;
+    for (const auto& v : j)
+      if (!AllFinite(v)) return false;
   return true;
 }
 }  // namespace

@@ -7,6 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
+# The house format (.clang-format, Debian 12's clang-format 14) over every tracked C++ file: a
+# change that is not formatted fails here, before anything builds.
+echo "== aoval: clang-format --dry-run -Werror" >&2
+git ls-files -z '*.cpp' '*.h' | xargs -0 clang-format --dry-run -Werror
 presets=${AOVAL_TEST_PRESETS:-ci}
 jobs=$(nproc)
 if [[ ${AOVAL_FUZZ:-0} == 1 ]]; then

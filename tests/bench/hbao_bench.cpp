@@ -248,11 +248,15 @@ int main(int argc, char** argv) {
   std::printf("The methods on the same pipeline (half resolution, SIMD):\n");
   for (int method = 0; method < 4; ++method)
     for (int threads : {1, 2}) {
-      const Medians* m = find("threads:" + std::to_string(threads) + "/simd:1/half:1/workspace:1/method:" + std::to_string(method));
+      const Medians* m =
+          find("threads:" + std::to_string(threads) + "/simd:1/half:1/workspace:1/method:" + std::to_string(method));
       if (m == nullptr) continue;
       std::printf("  %-13s %d thr  prepare %6.2f  AO %8.2f  upsample %6.2f  blur %7.2f  total %8.2f  %.3f ns/sample\n",
-                  method == 0 ? "HBAO" : method == 1 ? "GTAO" : method == 2 ? "GTAO bitmask" : "SAO", threads,
-                  m->prepare.ms, m->ao.ms, m->upsample.ms, m->blur.ms, m->totalMs, m->nsPerSample);
+                  method == 0   ? "HBAO"
+                  : method == 1 ? "GTAO"
+                  : method == 2 ? "GTAO bitmask"
+                                : "SAO",
+                  threads, m->prepare.ms, m->ao.ms, m->upsample.ms, m->blur.ms, m->totalMs, m->nsPerSample);
     }
   return 0;
 }

@@ -3,12 +3,12 @@
 // definition's falloff as a random distance) and intersection (the falloff from the hit
 // distance); and rays needed to reach a standard error of 0.005 on the default scene, adaptive vs
 // uniform. Run by hand: build/<dir>/tests/bench/reference_bench.
+#include <benchmark/benchmark.h>
+
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
-
-#include <benchmark/benchmark.h>
 
 #include "ao/core/error.h"
 #include "ao/core/manifest.h"
@@ -42,7 +42,8 @@ Fixture* Get(const std::string& manifest, int w, int h) {
   std::unique_ptr<Fixture> f;
   try {
     f = std::make_unique<Fixture>();
-    f->resolved = ResolveScene(ManifestFromArgument(std::string(AO_SOURCE_DIR) + "/" + manifest), std::array<int, 2>{w, h});
+    f->resolved =
+        ResolveScene(ManifestFromArgument(std::string(AO_SOURCE_DIR) + "/" + manifest), std::array<int, 2>{w, h});
     f->rays = std::make_unique<RayScene>(f->resolved.scene, f->resolved.manifest.effects,
                                          ViewFrameCentre(f->resolved.scene, f->resolved.camera));
     RenderGBuffer(*f->rays, f->resolved.camera, GBufferOptions{}, &f->hits);
@@ -115,16 +116,18 @@ void BM_Raw(benchmark::State& state, const char* manifest, Query q) {
   state.counters["rays_per_iter"] = double(n);
 }
 
-#define AO_REF_BENCH(scene, file)                                                                                  \
-  BENCHMARK_CAPTURE(BM_Reference, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime();     \
-  BENCHMARK_CAPTURE(BM_Raw, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime();           \
-  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_occlusion, file, kHbaoOcclusion)                                    \
-      ->Unit(benchmark::kMillisecond)                                                                              \
-      ->UseRealTime();                                                                                             \
-  BENCHMARK_CAPTURE(BM_Raw, scene##_hbao_occlusion, file, kHbaoOcclusion)->Unit(benchmark::kMillisecond)->UseRealTime(); \
-  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_intersect, file, kHbaoIntersect)                                    \
-      ->Unit(benchmark::kMillisecond)                                                                              \
-      ->UseRealTime();                                                                                             \
+#define AO_REF_BENCH(scene, file)                                                                               \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime(); \
+  BENCHMARK_CAPTURE(BM_Raw, scene##_cosine, file, kCosine)->Unit(benchmark::kMillisecond)->UseRealTime();       \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_occlusion, file, kHbaoOcclusion)                                 \
+      ->Unit(benchmark::kMillisecond)                                                                           \
+      ->UseRealTime();                                                                                          \
+  BENCHMARK_CAPTURE(BM_Raw, scene##_hbao_occlusion, file, kHbaoOcclusion)                                       \
+      ->Unit(benchmark::kMillisecond)                                                                           \
+      ->UseRealTime();                                                                                          \
+  BENCHMARK_CAPTURE(BM_Reference, scene##_hbao_intersect, file, kHbaoIntersect)                                 \
+      ->Unit(benchmark::kMillisecond)                                                                           \
+      ->UseRealTime();                                                                                          \
   BENCHMARK_CAPTURE(BM_Raw, scene##_hbao_intersect, file, kHbaoIntersect)->Unit(benchmark::kMillisecond)->UseRealTime()
 
 AO_REF_BENCH(sponza, "scenes/sponza.json");
@@ -209,8 +212,10 @@ void BM_RaysToTarget_Uniform(benchmark::State& state, const char* manifest, int 
     while (!meets(hi, &st)) lo = hi, hi *= 2;
     while (hi - lo > 64) {
       const std::int64_t mid = (lo + hi) / 2 / 64 * 64;
-      if (meets(mid, &st)) hi = mid;
-      else lo = mid;
+      if (meets(mid, &st))
+        hi = mid;
+      else
+        lo = mid;
     }
     meets(hi, &st);
     spp = hi;

@@ -2,6 +2,8 @@
 // every shipped scene, and on scenes where one cause is known to be absent or dominant, the
 // matching component says so. Linked directly (tools/aoval/budget_run.h, ao/report/budget.h): no
 // process started.
+#include "ao/report/budget.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +16,6 @@
 
 #include "ao/core/manifest.h"
 #include "ao/core/run_record.h"
-#include "ao/report/budget.h"
 #include "budget_run.h"
 #include "settings.h"
 #include "support.h"
@@ -125,8 +126,8 @@ TEST(Budget, ComponentsSumToTheTotalOnEveryShippedScene) {
     // The total is what `aoval compare` calls the error: HBAO minus the scene reference.
     for (std::size_t i = 0; i < p.budget.total.data.size(); ++i) {
       if (!p.budget.valid.data[i]) continue;
-      ASSERT_EQ(p.budget.total.data[i], float(double(p.final.accessibility.data[i]) -
-                                                double(p.sceneRef.image.accessibility.data[i])));
+      ASSERT_EQ(p.budget.total.data[i],
+                float(double(p.final.accessibility.data[i]) - double(p.sceneRef.image.accessibility.data[i])));
     }
     std::printf("%-40s %5lld px, guard %3d px, worst sum error %.1e\n", fs::path(path).filename().c_str(),
                 static_cast<long long>(geometry), p.run.guardBandPx, worst);
@@ -147,10 +148,11 @@ TEST(Budget, HeightfieldHasNoThicknessAndHbaoIntegratesItsLayer) {
   const report::BudgetRegion& all = RegionNamed(p.budget, "all");
   const report::ErrorStats& thick = all.components[ComponentIndex("thickness")];
   const report::ErrorStats& model = all.components[ComponentIndex("model")];
-  std::printf("thickness bias %.2e (se <= %.1e), RMS %.2e (noise RMS <= %.1e); model mean |e| %.4f, RMS %.4f; "
-              "converged at %dx%d\n",
-              thick.bias, thick.biasSe, thick.rmse, thick.referenceNoiseRms, model.mae, model.rmse,
-              p.run.convergedSettings.directions, p.run.convergedSettings.steps);
+  std::printf(
+      "thickness bias %.2e (se <= %.1e), RMS %.2e (noise RMS <= %.1e); model mean |e| %.4f, RMS %.4f; "
+      "converged at %dx%d\n",
+      thick.bias, thick.biasSe, thick.rmse, thick.referenceNoiseRms, model.mae, model.rmse,
+      p.run.convergedSettings.directions, p.run.convergedSettings.steps);
   // Thickness: R_guard - R_scene. Nothing is hidden and nothing lies off-screen (the camera frames
   // the terrain), so it is noise: its mean within 4 of its (upper-bound) standard errors and its
   // RMS no more than the independent-noise bound.
@@ -245,9 +247,8 @@ TEST(Budget, ThinSlabMakesThicknessNegativeAndDominantInItsHalo) {
 TEST(Budget, InsideACreaseTheLayerIsTheScene) {
   // scenes/crease_60.json with R = 0.2: away from the border by the projected radius, every
   // occluder is the visible layer, so thickness + off-screen = R_layer - R_scene is noise.
-  const Pipeline p = RunPipeline(test::SourceDir() + "/scenes/crease_60.json", {128, 96}, 256, [](HbaoSettings& s) {
-    s.radiusWorld = 0.2;
-  });
+  const Pipeline p = RunPipeline(test::SourceDir() + "/scenes/crease_60.json", {128, 96}, 256,
+                                 [](HbaoSettings& s) { s.radiusWorld = 0.2; });
   const Plane& t = p.budget.components[ComponentIndex("thickness")];
   const Plane& o = p.budget.components[ComponentIndex("off_screen")];
   const int w = p.budget.width, h = p.budget.height;

@@ -29,7 +29,8 @@ std::string Join(const Args& a) {
 // Asserts a documented refusal: exit 1, stderr starts with "aoval: ", names `file` and contains
 // every `needles` entry, and the folder holds exactly `before` (nothing written, nothing left).
 void ExpectRefused(const AovalResult& r, const std::string& what, const std::string& file,
-                   const std::vector<std::string>& needles, const std::string& dir, const std::set<std::string>& before) {
+                   const std::vector<std::string>& needles, const std::string& dir,
+                   const std::set<std::string>& before) {
   EXPECT_EQ(r.code, 1) << what << "\n" << r.Describe();
   EXPECT_EQ(r.err.rfind("aoval: ", 0), 0u) << what << ": message must start with 'aoval: '\n" << r.err;
   EXPECT_NE(r.err.find(file), std::string::npos) << what << ": message must name " << file << "\n" << r.err;
@@ -58,7 +59,8 @@ TEST(CliBadInput, Manifests) {
       {"both_scenes", R"({"model": "a.obj", "builtin": "plane"})", {"exactly one"}},
       {"unknown_top", R"({"builtin": "plane", "resolutoin": [8, 8]})", {"resolutoin", "unknown key"}},
       {"unknown_builtin_param", R"({"builtin": {"name": "plane", "sise": 2}})", {"sise"}},
-      {"unknown_camera", R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "fov": 50}})",
+      {"unknown_camera",
+       R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "fov": 50}})",
        {"camera.fov", "unknown key"}},
       {"unknown_ao", R"({"builtin": "plane", "ao": {"radiuss": 1}})", {"ao.radiuss", "unknown key"}},
       {"unknown_reference", R"({"builtin": "plane", "reference": {"sp": 4}})", {"reference.sp", "unknown key"}},
@@ -77,21 +79,27 @@ TEST(CliBadInput, Manifests) {
       {"zero_radius", R"({"builtin": "plane", "hbao": {"radius": 0}})", {"hbao.radius"}},
       {"bias_90", R"({"builtin": "plane", "ao": {"angle_bias_deg": 90}})", {"ao.angle_bias_deg"}},
       {"bad_falloff", R"({"builtin": "plane", "ao": {"falloff": "cubic"}})", {"ao.falloff"}},
-      {"eye_is_target", R"({"builtin": "plane", "camera": {"eye": [0, 1, 0], "target": [0, 1, 0]}})",
+      {"eye_is_target",
+       R"({"builtin": "plane", "camera": {"eye": [0, 1, 0], "target": [0, 1, 0]}})",
        {"camera", "coincide"}},
-      {"up_parallel", R"({"builtin": "plane", "camera": {"eye": [0, 2, 0], "target": [0, 0, 0], "up": [0, 1, 0]}})",
+      {"up_parallel",
+       R"({"builtin": "plane", "camera": {"eye": [0, 2, 0], "target": [0, 0, 0], "up": [0, 1, 0]}})",
        {"camera", "parallel"}},
-      {"up_zero", R"({"builtin": "plane", "camera": {"eye": [0, 2, 1], "target": [0, 0, 0], "up": [0, 0, 0]}})",
+      {"up_zero",
+       R"({"builtin": "plane", "camera": {"eye": [0, 2, 1], "target": [0, 0, 0], "up": [0, 0, 0]}})",
        {"camera"}},
       {"eye_huge", R"({"builtin": "plane", "camera": {"eye": [0, 1e308, 1], "target": [0, -1e308, 0]}})", {"camera"}},
-      {"fov_0", R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "yfov_deg": 0}})",
+      {"fov_0",
+       R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "yfov_deg": 0}})",
        {"camera.yfov_deg"}},
-      {"fov_180", R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "yfov_deg": 180}})",
+      {"fov_180",
+       R"({"builtin": "plane", "camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "yfov_deg": 180}})",
        {"camera.yfov_deg"}},
       {"ortho_height_0",
        R"({"builtin": "plane", "camera": {"type": "orthographic", "eye": [0, 1, 3], "target": [0, 0, 0], "height": 0}})",
        {"camera.height"}},
-      {"camera_type", R"({"builtin": "plane", "camera": {"type": "fisheye", "eye": [0, 1, 3], "target": [0, 0, 0]}})",
+      {"camera_type",
+       R"({"builtin": "plane", "camera": {"type": "fisheye", "eye": [0, 1, 3], "target": [0, 0, 0]}})",
        {"camera.type"}},
       {"no_eye", R"({"builtin": "plane", "camera": {"target": [0, 0, 0]}})", {"camera.eye"}},
       {"gltf_camera_missing", R"({"builtin": "plane", "camera": {"gltf_camera": 0}})", {"gltf_camera"}},
@@ -123,8 +131,8 @@ TEST(CliBadInput, Manifests) {
   const std::set<std::string> before = Listing(dir);
   ExpectRefused(RunAoval({"reference", bad, "--out", dir + "/r.exr", "--spp", "8"}), "reference", "unknown_ao.json",
                 {"ao.radiuss"}, dir, before);
-  ExpectRefused(RunAoval({"run", bad, "--out", dir + "/run", "--spp", "8"}), "run", "unknown_ao.json", {"ao.radiuss"}, dir,
-                before);
+  ExpectRefused(RunAoval({"run", bad, "--out", dir + "/run", "--spp", "8"}), "run", "unknown_ao.json", {"ao.radiuss"},
+                dir, before);
 }
 
 TEST(CliBadInput, SceneArguments) {
@@ -148,7 +156,8 @@ TEST(CliBadInput, SceneArguments) {
       // errors (2, CliUsage).
       {{"compare", dir + "/missing.exr", dir + "/missing2.exr"}, "missing.exr", {"no such file"}},
       {{"report", dir + "/no_such_folder"}, "no_such_folder", {"no such folder"}},
-      {{"run", "builtin:plane", "--out", dir + "/r", "--baseline", dir + "/missing.json"}, "missing.json",
+      {{"run", "builtin:plane", "--out", dir + "/r", "--baseline", dir + "/missing.json"},
+       "missing.json",
        {"no such file"}},
       {{"hbao", dir + "/missing.exr", "--out", out}, "missing.exr", {}},
       {{"check", dir + "/missing.json", "--baseline", dir + "/b.json"}, "missing.json", {}},
@@ -320,9 +329,8 @@ TEST_F(CliBadExr, GBuffersAreRefusedWithFileChannelAndPixel) {
   cases.push_back({"header_cut.exr", {}});
   WriteFile(dir_ + "/text.exr", "this is not an image\n");
   cases.push_back({"text.exr", {}});
-  Variant("no_z.exr", [](ChannelImage& img) {
-    std::erase_if(img.channels, [](const auto& c) { return c.first == "Z"; });
-  });
+  Variant("no_z.exr",
+          [](ChannelImage& img) { std::erase_if(img.channels, [](const auto& c) { return c.first == "Z"; }); });
   cases.push_back({"no_z.exr", {"Z"}});
   Variant("nan_z.exr", [&](ChannelImage& img) { (*Channel(img, "Z"))(hx, hy) = nan; });
   cases.push_back({"nan_z.exr", {"Z", "NaN", pixel}});
@@ -358,9 +366,8 @@ TEST_F(CliBadExr, GBuffersAreRefusedWithFileChannelAndPixel) {
     img.stringAttributes.erase("aoval:projection");
   });
   cases.push_back({"no_projection.exr", {"camera"}});
-  Variant("singular_camera.exr", [](ChannelImage& img) {
-    img.matrixAttributes["worldToCamera"] = std::vector<float>(16, 0.0f);
-  });
+  Variant("singular_camera.exr",
+          [](ChannelImage& img) { img.matrixAttributes["worldToCamera"] = std::vector<float>(16, 0.0f); });
   cases.push_back({"singular_camera.exr", {"camera"}});
   Variant("nan_camera.exr", [&](ChannelImage& img) { img.matrixAttributes["worldToCamera"][5] = nan; });
   cases.push_back({"nan_camera.exr", {"worldToCamera", "not finite"}});
@@ -528,7 +535,8 @@ TEST(CliBadInput, SweepConfigs) {
   // runner passed the scene and the spp on without the config's name.
   const std::vector<ManifestCase> unnamed = {
       {"spp_huge", R"({"scene": "builtin:plane", "reference": {"spp": [1000000000000]}})", {"spp", "1000000000000"}},
-      {"converged_huge", R"({"scene": "builtin:plane", "reference": {"converged_spp": 1000000000000}})",
+      {"converged_huge",
+       R"({"scene": "builtin:plane", "reference": {"converged_spp": 1000000000000}})",
        {"spp", "1000000000000"}},
       {"resolution_huge", R"({"scene": "builtin:plane", "resolution": [100000, 100000]})", {"100000x100000"}},
       {"missing_scene_file", R"({"scene": "nothere.json"})", {"nothere.json"}},
@@ -576,16 +584,14 @@ TEST(CliBadInput, BaselinesAndMetrics) {
       {"b_array.json", "[]"},
       {"b_format.json", edited([](nlohmann::json& j) { j["format"] = "aoval-baseline-99"; })},
       {"b_comparisons_array.json", edited([](nlohmann::json& j) { j["comparisons"] = nlohmann::json::array(); })},
-      {"b_value_string.json", edited([&](nlohmann::json& j) {
-         j["comparisons"][key]["metrics"]["all.rmse"]["value"] = "0.1";
-       })},
-      {"b_no_value.json", edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"].erase("value"); })},
-      {"b_better.json", edited([&](nlohmann::json& j) {
-         j["comparisons"][key]["metrics"]["all.rmse"]["better"] = "sideways";
-       })},
-      {"b_tolerance.json", edited([&](nlohmann::json& j) {
-         j["comparisons"][key]["metrics"]["all.rmse"]["tolerance"] = -1;
-       })},
+      {"b_value_string.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"]["value"] = "0.1"; })},
+      {"b_no_value.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"].erase("value"); })},
+      {"b_better.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"]["better"] = "sideways"; })},
+      {"b_tolerance.json",
+       edited([&](nlohmann::json& j) { j["comparisons"][key]["metrics"]["all.rmse"]["tolerance"] = -1; })},
   };
   for (const auto& [name, text] : baselines) WriteFile(dir + "/" + name, text);
   const nlohmann::json m = ReadJson(metrics);
@@ -604,8 +610,8 @@ TEST(CliBadInput, BaselinesAndMetrics) {
     const AovalResult r = RunAoval({"check", dir + "/" + name, "--baseline", good});
     ExpectRefused(r, name, name, {}, dir, before);
   }
-  ExpectRefused(RunAoval({"check", dir + "/missing.json", "--baseline", good}), "missing metrics", "missing.json", {}, dir,
-                before);
+  ExpectRefused(RunAoval({"check", dir + "/missing.json", "--baseline", good}), "missing metrics", "missing.json", {},
+                dir, before);
   ExpectRefused(RunAoval({"check", metrics, "--baseline", dir + "/missing_b.json"}), "missing baseline",
                 "missing_b.json", {}, dir, before);
   // A failed check writes no JUnit file either.

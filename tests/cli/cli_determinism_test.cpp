@@ -39,8 +39,8 @@ TEST(CliDeterminism, ThreadCountDoesNotChangeOutputs) {
     ASSERT_EQ(r.code, 0) << r.Describe();
     // HBAO on one G-buffer (gb1), so only HBAO's own thread count varies; full and half res.
     for (const char* res : {"full", "half"}) {
-      r = RunAoval({"--threads", t, "hbao", dir + "/gb1.exr", "--resolution", res, "--out",
-                    dir + "/hbao_" + res + s + ".exr"});
+      r = RunAoval(
+          {"--threads", t, "hbao", dir + "/gb1.exr", "--resolution", res, "--out", dir + "/hbao_" + res + s + ".exr"});
       ASSERT_EQ(r.code, 0) << r.Describe();
     }
     r = RunAoval({"reference", "builtin:demo", "--resolution", "29x17", "--spp", "16", "--threads", t, "--out",

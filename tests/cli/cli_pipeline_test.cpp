@@ -55,7 +55,8 @@ void ExpectAoInRange(const std::string& path) {
 TEST(CliPipeline, GbufferHbaoReferenceCompare) {
   const std::string dir = ScratchDir("cli_pipeline");
   const std::string gb = dir + "/gb.exr", hb = dir + "/hbao.exr", ref = dir + "/ref.exr";
-  AovalResult r = RunAoval({"--json", dir + "/gb.json", "gbuffer", "builtin:crease", "--resolution", "48x32", "--out", gb});
+  AovalResult r =
+      RunAoval({"--json", dir + "/gb.json", "gbuffer", "builtin:crease", "--resolution", "48x32", "--out", gb});
   ASSERT_EQ(r.code, 0) << r.Describe();
   r = RunAoval({"--json", dir + "/hbao.json", "hbao", gb, "--out", hb});
   ASSERT_EQ(r.code, 0) << r.Describe();
@@ -184,11 +185,11 @@ TEST(CliPipeline, RunWritesTheResultsFolder) {
                                   "--spp", "16", "--repeats", "1", "--out", out});
   ASSERT_EQ(r.code, 0) << r.Describe();
   EXPECT_FALSE(HasSanitizerReport(r.err)) << r.err;
-  for (const char* f : {"run.json", "report.html", "summary.md", "gbuffer.exr", "hbao.exr", "reference_hbao.exr",
-                        "reference_cosine.exr", "sweep.json", "budget_reference_layer.exr",
-                        "budget_reference_guard.exr", "budget/budget.json", "budget/thickness.png",
-                        "budget/off_screen.exr", "budget/model.png", "budget/sampling.png", "budget/resolution.png",
-                        "budget/filtering.png", "budget/definition.png"})
+  for (const char* f :
+       {"run.json", "report.html", "summary.md", "gbuffer.exr", "hbao.exr", "reference_hbao.exr",
+        "reference_cosine.exr", "sweep.json", "budget_reference_layer.exr", "budget_reference_guard.exr",
+        "budget/budget.json", "budget/thickness.png", "budget/off_screen.exr", "budget/model.png",
+        "budget/sampling.png", "budget/resolution.png", "budget/filtering.png", "budget/definition.png"})
     EXPECT_TRUE(fs::is_regular_file(fs::path(out) / f)) << f;
   int metrics = 0;
   for (const auto& e : fs::directory_iterator(fs::path(out) / "compare")) {
@@ -302,8 +303,8 @@ TEST(CliPipeline, UnwritableOutputIsAnError) {
   EXPECT_EQ(r.code, 1) << r.Describe();
   EXPECT_NE(r.err.find("out.exr"), std::string::npos) << r.err;
   EXPECT_EQ(Listing(dir), (std::set<std::string>{"file"}));
-  const AovalResult j = RunAoval({"--json", out, "gbuffer", "builtin:plane", "--resolution", "8x6", "--out",
-                                  dir + "/ok.exr"});
+  const AovalResult j =
+      RunAoval({"--json", out, "gbuffer", "builtin:plane", "--resolution", "8x6", "--out", dir + "/ok.exr"});
   EXPECT_EQ(j.code, 1) << j.Describe();
   EXPECT_NE(j.err.find("out.exr"), std::string::npos) << j.err;
 }

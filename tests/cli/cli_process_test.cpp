@@ -37,8 +37,8 @@ TEST(CliProcess, ExitCodesAndStreams) {
 TEST(CliProcess, EnvironmentFallbacks) {
   // AOVAL_MEMORY_LIMIT_MB is read at start-up when --memory-limit-mb is not given.
   const std::string dir = ScratchDir("cli_process_env");
-  const AovalResult r = RunAovalProcess({"gbuffer", "builtin:plane", "--resolution", "4096x4096", "--out", dir + "/g.exr"},
-                                        {"AOVAL_MEMORY_LIMIT_MB=16"});
+  const AovalResult r = RunAovalProcess(
+      {"gbuffer", "builtin:plane", "--resolution", "4096x4096", "--out", dir + "/g.exr"}, {"AOVAL_MEMORY_LIMIT_MB=16"});
   EXPECT_EQ(r.code, 1) << r.Describe();
   EXPECT_NE(r.err.find("budget"), std::string::npos) << r.err;
   EXPECT_EQ(Listing(dir), std::set<std::string>{});
@@ -50,8 +50,8 @@ TEST(CliProcess, KilledRunLeavesNoResultsAndTheNextRunCleansUp) {
   // temporary (its process is gone) and leaves exactly DIR.
   const std::string dir = ScratchDir("cli_process_kill");
   const std::string out = dir + "/results";
-  const std::vector<std::string> args = {"run", "builtin:demo", "--resolution", "160x120", "--spp", "4096",
-                                         "--repeats", "1", "--out", out};
+  const std::vector<std::string> args = {
+      "run", "builtin:demo", "--resolution", "160x120", "--spp", "4096", "--repeats", "1", "--out", out};
   const AovalResult killed = RunAovalProcess(args, {}, 1.5);
   ASSERT_TRUE(killed.timedOut) << "the run finished before it could be killed: " << killed.Describe();
   EXPECT_FALSE(fs::exists(out));

@@ -2,10 +2,6 @@
 // captured in temporary files, a wall-clock limit that turns a hang into a test failure.
 #include "cli_support.h"
 
-#include <sstream>
-
-#include "cli.h"
-
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -21,6 +17,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "cli.h"
 #include "support.h"
 
 extern char** environ;

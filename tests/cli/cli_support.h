@@ -10,8 +10,8 @@
 namespace ao::test {
 
 struct AovalResult {
-  int code = -1;       // exit code; -1 when killed by a signal or timed out
-  int signal = 0;      // the signal that ended it, else 0
+  int code = -1;   // exit code; -1 when killed by a signal or timed out
+  int signal = 0;  // the signal that ended it, else 0
   bool timedOut = false;
   std::string out, err;
   // A one-line description for assertion messages.

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
-
 #include <string>
 #include <vector>
 
@@ -17,10 +16,10 @@ namespace {
 using Args = std::vector<std::string>;
 
 TEST(CliUsage, HelpOnEverySubcommandExitsZeroWithUsage) {
-  const std::vector<Args> helps = {{"--help"},          {"scenes", "--help"},  {"gbuffer", "--help"},
-                                   {"reference", "--help"}, {"hbao", "--help"}, {"compare", "--help"},
-                                   {"report", "--help"}, {"check", "--help"},  {"sweep", "--help"},
-                                   {"sweep", "merge", "--help"}, {"run", "--help"}};
+  const std::vector<Args> helps = {
+      {"--help"},          {"scenes", "--help"},         {"gbuffer", "--help"}, {"reference", "--help"},
+      {"hbao", "--help"},  {"compare", "--help"},        {"report", "--help"},  {"check", "--help"},
+      {"sweep", "--help"}, {"sweep", "merge", "--help"}, {"run", "--help"}};
   for (const Args& a : helps) {
     const AovalResult r = RunAoval(a);
     EXPECT_EQ(r.code, 0) << a[0] << " " << r.Describe();
@@ -104,7 +103,6 @@ TEST(CliUsage, UsageErrorsExitTwoAndWriteNothing) {
     EXPECT_EQ(Listing(dir), (std::set<std::string>{"gb.exr"})) << line << ": a usage error wrote something";
   }
 }
-
 
 // docs/errors.md's table of exit codes, row by row: the documentation and the commands agree.
 TEST(CliUsage, ErrorsDocTableMatches) {

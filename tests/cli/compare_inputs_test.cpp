@@ -43,8 +43,8 @@ TEST(CompareInputs, MultilayerExrChannel) {
   render.Add("ViewLayer.AO.R", Ramp());
   render.Add("ViewLayer.AO.G", Ramp());
   WriteExr(dir + "/render.exr", render);
-  AovalResult r = RunAoval({"--json", dir + "/c.json", "compare", dir + "/render.exr", dir + "/ref.exr", "--test-channel",
-                            "ViewLayer.AO.R"});
+  AovalResult r = RunAoval({"--json", dir + "/c.json", "compare", dir + "/render.exr", dir + "/ref.exr",
+                            "--test-channel", "ViewLayer.AO.R"});
   ASSERT_EQ(r.code, 0) << r.Describe();
   EXPECT_EQ(RmseOf(dir + "/c.json"), 0.0) << "the same values, read from the named channel";
   // Without the channel: aoval's Y is not in the input (exit 1), and the message lists what is.
@@ -71,7 +71,8 @@ TEST(CompareInputs, PngWithItsTransferFunction) {
   // Linear: the PNG stores A itself; 8 bits hold k/255 exactly, so the error is float rounding.
   std::vector<unsigned char> png = EncodePng(ramp.data.data(), 24, 16, 1);
   WriteFile(dir + "/linear.png", std::string(png.begin(), png.end()));
-  AovalResult r = RunAoval({"--json", dir + "/l.json", "compare", dir + "/linear.png", dir + "/ref.exr", "--transfer", "linear"});
+  AovalResult r =
+      RunAoval({"--json", dir + "/l.json", "compare", dir + "/linear.png", dir + "/ref.exr", "--transfer", "linear"});
   ASSERT_EQ(r.code, 0) << r.Describe();
   EXPECT_LE(RmseOf(dir + "/l.json"), 1e-7);
   // The same bytes read as sRGB decode to other values: A = ((v + 0.055) / 1.055)^2.4 (or v / 12.92),
@@ -97,8 +98,9 @@ TEST(CompareInputs, PngWithItsTransferFunction) {
   EXPECT_EQ(r.code, 2) << r.Describe();
   EXPECT_THAT(r.err, HasSubstr("--transfer"));
   EXPECT_EQ(RunAoval({"compare", dir + "/linear.png", dir + "/ref.exr", "--transfer", "gamma"}).code, 2);
-  EXPECT_EQ(RunAoval({"compare", dir + "/linear.png", dir + "/ref.exr", "--transfer", "linear", "--test-channel", "B"}).code,
-            2)
+  EXPECT_EQ(
+      RunAoval({"compare", dir + "/linear.png", dir + "/ref.exr", "--transfer", "linear", "--test-channel", "B"}).code,
+      2)
       << "a one-channel PNG has no B";
 }
 

@@ -24,17 +24,16 @@ namespace ao::test {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 const std::vector<std::string> kMethods = {"hbao", "gtao", "gtao-bitmask", "sao"};
 
 TEST(Methods, OneRunComparesEveryMethod) {
   const std::string dir = ScratchDir("methods_run");
   const std::string out = dir + "/all";
-  const AovalResult r =
-      RunAoval({"run", "builtin:halo", "--resolution", "96x64", "--spp", "64", "--repeats", "1", "--methods", "all",
-                "--out", out});
+  const AovalResult r = RunAoval({"run", "builtin:halo", "--resolution", "96x64", "--spp", "64", "--repeats", "1",
+                                  "--methods", "all", "--out", out});
   ASSERT_EQ(r.code, 0) << r.Describe();
   const json run = ReadJson(out + "/run.json");
   ASSERT_EQ(run["method_order"], json(kMethods));
@@ -56,8 +55,8 @@ TEST(Methods, OneRunComparesEveryMethod) {
     const json b = ReadJson(bdir + "/budget.json");
     EXPECT_EQ(b["method"], m);
     EXPECT_EQ(b["definition"], rec["matched_definition"]);
-    const json metrics = ReadJson(out + "/compare/" + m + "-vs-reference_" + b["definition"].get<std::string>() +
-                                  "/metrics.json");
+    const json metrics =
+        ReadJson(out + "/compare/" + m + "-vs-reference_" + b["definition"].get<std::string>() + "/metrics.json");
     EXPECT_EQ(metrics["budget"]["method"], m);
     // The six components and the total come from the same images: the total's RMSE is the
     // comparison's own RMSE against the matched truth (both over the same pixels, 1e-6: float
@@ -105,7 +104,8 @@ TEST(Methods, HbaoCommandRunsEveryMethod) {
   ASSERT_EQ(RunAoval({"gbuffer", "builtin:crease", "--resolution", "48x32", "--out", gb}).code, 0);
   for (const std::string& m : kMethods) {
     SCOPED_TRACE(m);
-    const AovalResult r = RunAoval({"--json", dir + "/" + m + ".json", "ssao", gb, "--method", m, "--out", dir + "/" + m + ".exr"});
+    const AovalResult r =
+        RunAoval({"--json", dir + "/" + m + ".json", "ssao", gb, "--method", m, "--out", dir + "/" + m + ".exr"});
     ASSERT_EQ(r.code, 0) << r.Describe();
     const json rec = ReadJson(dir + "/" + m + ".json");
     EXPECT_EQ(rec["method"], m);
@@ -117,7 +117,8 @@ TEST(Methods, HbaoCommandRunsEveryMethod) {
   EXPECT_EQ(RunAoval({"hbao", gb, "--method", "sao", "--thickness", "1", "--out", dir + "/x.exr"}).code, 2);
   EXPECT_EQ(RunAoval({"hbao", gb, "--method", "phong", "--out", dir + "/x.exr"}).code, 2);
   EXPECT_EQ(RunAoval({"run", "builtin:crease", "--methods", "hbao,hbao", "--out", dir + "/y"}).code, 2);
-  const AovalResult bias = RunAoval({"hbao", gb, "--method", "gtao", "--angle-bias-deg", "10", "--out", dir + "/x.exr"});
+  const AovalResult bias =
+      RunAoval({"hbao", gb, "--method", "gtao", "--angle-bias-deg", "10", "--out", dir + "/x.exr"});
   EXPECT_EQ(bias.code, 2);
   EXPECT_THAT(bias.err, HasSubstr("only HBAO takes an angle bias"));  // the command line, exit 2
   EXPECT_FALSE(fs::exists(dir + "/x.exr"));
@@ -174,15 +175,22 @@ TEST(Methods, ManifestSections) {
   EXPECT_THAT(ParseError({{"builtin", "plane"}, {"methods", json::array()}}), HasSubstr("methods"));
   EXPECT_THAT(ParseError({{"builtin", "plane"}, {"gtao", {{"angle_bias_deg", 10}}}}),
               HasSubstr("gtao.angle_bias_deg: only HBAO"));
-  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"sao", {{"directions", 4}}}}), HasSubstr("sao.directions: unknown key"));
-  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"gtao", {{"thickness", 1}}}}), HasSubstr("gtao.thickness: unknown key"));
-  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"gtao_bitmask", {{"sectors", 33}}}}), HasSubstr("gtao_bitmask.sectors"));
+  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"sao", {{"directions", 4}}}}),
+              HasSubstr("sao.directions: unknown key"));
+  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"gtao", {{"thickness", 1}}}}),
+              HasSubstr("gtao.thickness: unknown key"));
+  EXPECT_THAT(ParseError({{"builtin", "plane"}, {"gtao_bitmask", {{"sectors", 33}}}}),
+              HasSubstr("gtao_bitmask.sectors"));
 }
 
 TEST(Methods, SweepHasAMethodAxis) {
   json cfg = {{"scene", "builtin:plane"},
-              {"hbao", {{"method", {"hbao", "sao", "gtao-bitmask"}}, {"directions", {2, 4}}, {"steps", {2, 4}},
-                        {"thickness", {0.1, 0.5}}, {"angle_bias_deg", {0, 10}}}},
+              {"hbao",
+               {{"method", {"hbao", "sao", "gtao-bitmask"}},
+                {"directions", {2, 4}},
+                {"steps", {2, 4}},
+                {"thickness", {0.1, 0.5}},
+                {"angle_bias_deg", {0, 10}}}},
               {"reference", {{"spp", {8}}}}};
   const report::SweepConfig c = report::ParseSweepConfig(cfg, "s.json");
   int hbao = 0, sao = 0, bitmask = 0;

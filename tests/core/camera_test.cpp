@@ -1,9 +1,9 @@
 // Camera conventions: pixel centres, view-space round trips, projection of the radius.
 #include "ao/core/camera.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "ao/core/error.h"
 

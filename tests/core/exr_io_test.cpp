@@ -6,14 +6,13 @@
 #include <ImfHeader.h>
 #include <ImfStringAttribute.h>
 #include <ImfTiledOutputFile.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <half.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "ao/core/error.h"
 #include "ao/core/gbuffer.h"
@@ -73,7 +72,8 @@ TEST(ExrIo, UserGBufferWithOnlyStandardAttributesRecoversTheCamera) {
   img.Add("Z", g.depth);
   std::vector<float> w2c(16), w2n(16);
   const glm::dmat4 a = g.camera.WorldToCamera(), b = g.camera.ProjectionMatrix(0.1, 100.0) * a;
-  for (int i = 0; i < 16; ++i) w2c[std::size_t(i)] = float(a[i / 4][i % 4]), w2n[std::size_t(i)] = float(b[i / 4][i % 4]);
+  for (int i = 0; i < 16; ++i)
+    w2c[std::size_t(i)] = float(a[i / 4][i % 4]), w2n[std::size_t(i)] = float(b[i / 4][i % 4]);
   img.matrixAttributes["worldToCamera"] = w2c;
   img.matrixAttributes["worldToNDC"] = w2n;
   WriteExr(dir + "/user.exr", img);
@@ -142,10 +142,11 @@ TEST(ExrIo, BadFilesAreRefusedWithTheirName) {
 
 TEST(ExrIo, FailedWriteLeavesNoFile) {
   const std::string dir = test::ScratchDir("exr_atomic");
-  EXPECT_THROW(WriteAtomically(dir + "/out.txt", [](const std::string& tmp) {
-                 WriteTextFile(tmp, "partial");
-                 throw Error("simulated failure");
-               }),
+  EXPECT_THROW(WriteAtomically(dir + "/out.txt",
+                               [](const std::string& tmp) {
+                                 WriteTextFile(tmp, "partial");
+                                 throw Error("simulated failure");
+                               }),
                Error);
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir)) (void)e, ++files;

@@ -1,11 +1,11 @@
 // Inputs the fuzzers once choked on (tests/fuzz/regressions/<harness>/), replayed in-process:
 // each must load or throw ao::Error naming the file, within a small memory budget (before the
 // EXR header pre-check, OpenEXR allocated whatever these corrupt headers declared).
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <functional>
 #include <map>
-
-#include <gtest/gtest.h>
 
 #include "ao/core/error.h"
 #include "ao/core/gbuffer.h"

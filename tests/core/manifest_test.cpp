@@ -1,10 +1,10 @@
 // Manifests: every section parses; unknown keys, wrong types and bad values name file and key.
 #include "ao/core/manifest.h"
 
-#include <filesystem>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"

@@ -1,11 +1,11 @@
 // ParallelFor splits by count with a fixed grain, whatever the thread count.
 #include "ao/core/parallel.h"
 
+#include <gtest/gtest.h>
+
 #include <mutex>
 #include <set>
 #include <utility>
-
-#include <gtest/gtest.h>
 
 namespace ao {
 namespace {

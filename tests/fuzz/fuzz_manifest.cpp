@@ -1,8 +1,7 @@
 // libFuzzer harness: manifest parsing. Any input must either parse or throw ao::Error.
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "ao/core/error.h"
 #include "ao/core/manifest.h"

@@ -2,11 +2,11 @@
 // and in [0,1]; unchanged within noise under translation by 1e5 and scaling by 1e-3 and 1e4;
 // converging as samples, directions and steps grow; halos, thin occluders and borders measured
 // by the region metrics.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <map>
-
-#include <gtest/gtest.h>
 
 #include "ao/core/manifest.h"
 #include "ao/hbao/hbao.h"
@@ -166,8 +166,9 @@ TEST(HardCases, ReversedWindingGivesTheSameAnswer) {
   int n = 0;
   // Same normals (flipped to face the camera), same sample directions: the references agree to
   // far below their noise (1e-3 mean).
-  EXPECT_LT(MeanAbsDiff(a.reference.image.accessibility, b.reference.image.accessibility, a.gbuffer.id, b.gbuffer.id, &n),
-            1e-3);
+  EXPECT_LT(
+      MeanAbsDiff(a.reference.image.accessibility, b.reference.image.accessibility, a.gbuffer.id, b.gbuffer.id, &n),
+      1e-3);
   EXPECT_LT(MeanAbsDiff(a.hbao.accessibility, b.hbao.accessibility, a.gbuffer.id, b.gbuffer.id, &n), 1e-3);
 }
 
@@ -188,9 +189,9 @@ TEST(HardCases, ReferenceErrorBarsShrinkWithSamples) {
   // The low-sample estimate lies within its error bars of the high-sample one: mean |diff| of two
   // estimates whose errors are ~N(0, se) is about 0.8 se; 1.5 se is the bound.
   int k = 0;
-  EXPECT_LT(MeanAbsDiff(lo.reference.image.accessibility, hi.reference.image.accessibility, lo.gbuffer.id,
-                        hi.gbuffer.id, &k),
-            1.5 * seLo / n);
+  EXPECT_LT(
+      MeanAbsDiff(lo.reference.image.accessibility, hi.reference.image.accessibility, lo.gbuffer.id, hi.gbuffer.id, &k),
+      1.5 * seLo / n);
 }
 
 TEST(HardCases, HbaoConvergesAsDirectionsAndStepsGrow) {

@@ -33,7 +33,8 @@ TEST(HbaoCli, RunsOnTheShippedManifests) {
     const std::string gb = dir + "/" + base + "_gb.exr", ao = dir + "/" + base + "_ao.exr",
                       json = dir + "/" + base + ".json";
     ASSERT_EQ(RunAovalLine("gbuffer " + manifest + " --resolution 96x64 --out " + gb), 0) << name;
-    ASSERT_EQ(RunAovalLine("--threads 2 --json " + json + " hbao " + gb + " --out " + ao + " --manifest " + manifest), 0)
+    ASSERT_EQ(RunAovalLine("--threads 2 --json " + json + " hbao " + gb + " --out " + ao + " --manifest " + manifest),
+              0)
         << name;
     const AoImage image = ReadAoExr(ao);
     ASSERT_EQ(image.accessibility.width, 96);
@@ -49,7 +50,7 @@ TEST(HbaoCli, RunsOnTheShippedManifests) {
 
 TEST(HbaoCli, ExitCodes) {
   const std::string dir = test::ScratchDir("hbao_cli_codes");
-  EXPECT_EQ(RunAovalLine("hbao " + dir + "/missing.exr --out " + dir + "/x.exr"), 1);  // ao::Error
+  EXPECT_EQ(RunAovalLine("hbao " + dir + "/missing.exr --out " + dir + "/x.exr"), 1);                 // ao::Error
   EXPECT_EQ(RunAovalLine("hbao " + dir + "/missing.exr --out " + dir + "/x.exr --directions 0"), 2);  // usage
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.exr")) << "no partial output on failure";
   const std::string gb = dir + "/gb.exr";

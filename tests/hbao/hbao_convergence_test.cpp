@@ -58,8 +58,10 @@ double TruthAccessibility(const std::vector<test::Bump>& bumps, const Domain& do
         const double m1 = b - (b - a) * 0.6180339887498949, m2 = a + (b - a) * 0.6180339887498949;
         const double e1 = (test::HeightAt(bumps, px + m1 * ex, py + m1 * ey) - f0) / m1;
         const double e2 = (test::HeightAt(bumps, px + m2 * ex, py + m2 * ey) - f0) / m2;
-        if (e1 > e2) b = m2;
-        else a = m1;
+        if (e1 > e2)
+          b = m2;
+        else
+          a = m1;
         best = std::max(best, std::max(e1, e2));
       }
     }

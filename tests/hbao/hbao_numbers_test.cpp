@@ -270,10 +270,11 @@ TEST(HbaoPipeline, DefaultPipelineWithinDerivedBoundOfReference) {
   const double rmseDefault = rmse(def.accessibility), rmseNoBlur = rmse(RunHbao(g, noBlur).accessibility);
   const double meanNoBlur = meanOf(RunHbao(g, noBlur).accessibility);
   if (std::getenv("AO_HBAO_VERBOSE"))
-    std::printf("default pipeline on the heightfield: |mean error| %.5f (bound %.5f: converged %.5f, seeds %.5f), "
-                "RMSE %.4f (no blur %.4f), mean A %.4f, blur moves the mean by %.5f\n",
-                err, bound, std::abs(meanConv - meanRef), std::sqrt(sv), rmseDefault, rmseNoBlur, meanRef,
-                std::abs(meanOf(def.accessibility) - meanNoBlur));
+    std::printf(
+        "default pipeline on the heightfield: |mean error| %.5f (bound %.5f: converged %.5f, seeds %.5f), "
+        "RMSE %.4f (no blur %.4f), mean A %.4f, blur moves the mean by %.5f\n",
+        err, bound, std::abs(meanConv - meanRef), std::sqrt(sv), rmseDefault, rmseNoBlur, meanRef,
+        std::abs(meanOf(def.accessibility) - meanNoBlur));
   EXPECT_LT(meanRef, 0.95) << "the terrain must be occluded enough for the test to mean something";
   EXPECT_LE(err, bound);
   EXPECT_LT(bound, 0.03) << "the bound is meaningful, not vacuous";

@@ -5,11 +5,10 @@
 
 #include <cmath>
 #include <functional>
+#include <glm/glm.hpp>
 #include <limits>
 #include <optional>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "ao/core/camera.h"
 #include "ao/core/gbuffer.h"

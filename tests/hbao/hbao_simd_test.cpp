@@ -18,7 +18,6 @@
 namespace ao {
 namespace {
 
-
 // A value in [0, 1) from (x, y, salt): the AO the filters see, noisy so every weight matters.
 float Noise(int x, int y, int salt) {
   std::uint32_t h = std::uint32_t(x) * 0x9E3779B1u ^ std::uint32_t(y) * 0x85EBCA77u ^ std::uint32_t(salt) * 0xC2B2AE3Du;

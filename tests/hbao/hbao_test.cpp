@@ -112,7 +112,8 @@ TEST(HbaoCrease, ClosedFormWithinDerivedBound) {
         const double ideal = 2.0 * std::sin(std::atan(std::tan(rise) * c));
         quad += ideal;
         const double toEdgeX = (cam.width - (px + 0.5)) / c;
-        const double toEdgeY = std::abs(sn) > 1e-12 ? (sn > 0 ? cam.height - (py + 0.5) : py + 0.5) / std::abs(sn) : 1e30;
+        const double toEdgeY =
+            std::abs(sn) > 1e-12 ? (sn > 0 ? cam.height - (py + 0.5) : py + 0.5) / std::abs(sn) : 1e30;
         const double rhoPx = std::min(toEdgeX, toEdgeY) - 1.0;
         if (rhoPx <= xPx / c + 1.0) {
           screen += ideal;
@@ -125,10 +126,12 @@ TEST(HbaoCrease, ClosedFormWithinDerivedBound) {
       screen /= s.directions;
       const double bound = quad + screen + 2e-4;
       const double got = 1.0 - r.rawAccessibility(px, py);
-      EXPECT_NEAR(got, exactO, bound) << "phi " << phi << " pixel " << px << " (quadrature " << quad
-                                      << ", screen " << screen << ")";
-      if (std::getenv("AO_HBAO_VERBOSE")) std::printf("crease phi %.2f px %d: HBAO O %.5f exact %.5f err %.5f bound %.5f (quad %.5f screen %.5f)\n", phi, px, got, exactO, got - exactO, bound, quad, screen);
-      EXPECT_LT(bound, 0.1);  // the bound is meaningful, not vacuous (measured 0.011 .. 0.058)
+      EXPECT_NEAR(got, exactO, bound) << "phi " << phi << " pixel " << px << " (quadrature " << quad << ", screen "
+                                      << screen << ")";
+      if (std::getenv("AO_HBAO_VERBOSE"))
+        std::printf("crease phi %.2f px %d: HBAO O %.5f exact %.5f err %.5f bound %.5f (quad %.5f screen %.5f)\n", phi,
+                    px, got, exactO, got - exactO, bound, quad, screen);
+      EXPECT_LT(bound, 0.1);         // the bound is meaningful, not vacuous (measured 0.011 .. 0.058)
       EXPECT_GT(got, exactO - 0.1);  // and HBAO found the occluder at all
     }
   }
@@ -233,7 +236,8 @@ TEST(HbaoHardCases, FiniteAndInUnitRange) {
     };
     consider(test::HitPlane(r, wallN, -3.0, 0), [](glm::dvec3 p) { return p.y < 2.1 && p.x < 3.3; });
     consider(test::HitPlane(r, floorN, -1.0, 1), [](glm::dvec3 p) { return p.z > -3.0; });
-    consider(test::HitPlane(r, wallN, 0.7, 2), [](glm::dvec3 p) { return std::abs(p.x + 1.1) < 0.6 && p.y > -0.4 && p.y < 0.9; });
+    consider(test::HitPlane(r, wallN, 0.7, 2),
+             [](glm::dvec3 p) { return std::abs(p.x + 1.1) < 0.6 && p.y > -0.4 && p.y < 0.9; });
     return best;
   };
   const Camera cams[] = {Perspective({0.3, 0.2, 5.0}, {0.0, 0.0, 0.0}, 96, 64),
@@ -487,7 +491,8 @@ TEST(HbaoSteps, CappedByTheRadiusInPixels) {
       const int scale = res == HbaoResolution::kHalf ? 2 : 1;
       const int w = (45 + scale - 1) / scale, h = (37 + scale - 1) / scale;
       // radius in AO pixels: 0.7 (no work), 3.7 (3 steps), 5.99 (5 steps), 23 (all 6 steps)
-      for (auto [radiusPx, stepsTaken] : {std::pair{0.7, 0}, std::pair{3.7, 3}, std::pair{5.99, 5}, std::pair{23.0, 6}}) {
+      for (auto [radiusPx, stepsTaken] :
+           {std::pair{0.7, 0}, std::pair{3.7, 3}, std::pair{5.99, 5}, std::pair{23.0, 6}}) {
         HbaoSettings s;
         s.implementation = impl;
         s.resolution = res;
@@ -569,7 +574,8 @@ TEST(HbaoMemory, EstimateMatchesWhatARunHolds) {
           HbaoWorkspace ws;
           HbaoResult r;
           RunHbao(g, s, ws, r);
-          const double held = ws.BytesHeld() + 4.0 * (double(r.accessibility.data.size()) + r.rawAccessibility.data.size());
+          const double held =
+              ws.BytesHeld() + 4.0 * (double(r.accessibility.data.size()) + r.rawAccessibility.data.size());
           const double est = EstimateHbaoBytes(w, h, s);
           EXPECT_NEAR(est / held, 1.0, 0.01) << w << "x" << h << " " << Name(res) << " blur " << blur << " cap " << cap;
         }
@@ -602,7 +608,10 @@ TEST(HbaoSimdSelection, SelectAndReport) {
   ASSERT_FALSE(available.empty());
   EXPECT_EQ(available.back(), "scalar");
   const std::pair<const char*, const char*> names[] = {
-      {"avx3", "AVX3"}, {"avx2", "AVX2"}, {"sse4", "SSE4"}, {"scalar", "SCALAR"}};  // Debian builds 1.0.3 with HWY_BASELINE_SCALAR = HWY_SCALAR
+      {"avx3", "AVX3"},
+      {"avx2", "AVX2"},
+      {"sse4", "SSE4"},
+      {"scalar", "SCALAR"}};  // Debian builds 1.0.3 with HWY_BASELINE_SCALAR = HWY_SCALAR
   for (auto [option, hwyName] : names) {
     if (std::find(available.begin(), available.end(), option) == available.end()) continue;
     SelectSimdTarget(option);

@@ -20,7 +20,7 @@
 namespace ao {
 namespace {
 
-constexpr double kU = 0x1.0p-24;                // float unit roundoff
+constexpr double kU = 0x1.0p-24;  // float unit roundoff
 
 Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h) {
   Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});

@@ -1,9 +1,9 @@
 // Every closed form of DESIGN.md §5 (plus derived falloff/bias variants), under both weightings and
 // finite/infinite radius, within 4 standard errors at a fixed seed.
-#include <cmath>
-
-#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "ao/core/constants.h"
 #include "run_reference.h"
@@ -182,7 +182,8 @@ TEST(ClosedForm, SphereAbovePlane) {
 // pixel under every definition (self-occlusion acne would make some pixel < 1).
 TEST(ClosedForm, OpenPlaneIsExactlyOneEverywhere) {
   const glm::dmat4 tilt = glm::rotate(glm::dmat4(1.0), 0.6133, glm::normalize(glm::dvec3(0.3, 0.2, 0.9)));
-  for (const glm::dmat4& xf : {glm::dmat4(1.0), tilt, glm::translate(glm::dmat4(1.0), glm::dvec3(1e5, -3e4, 7e4)) * tilt}) {
+  for (const glm::dmat4& xf :
+       {glm::dmat4(1.0), tilt, glm::translate(glm::dmat4(1.0), glm::dvec3(1e5, -3e4, 7e4)) * tilt}) {
     Scene s;
     s.source = "test:open-plane";
     AddMesh(s, test::PlaneY(0.0, 50.0, 37), xf);  // many small non-axis-aligned triangles after the tilt

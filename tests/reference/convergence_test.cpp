@@ -1,9 +1,9 @@
 // Convergence of the Owen-scrambled Sobol estimator against closed forms: RMSE over many pixels
 // vs N = 16..4096 falls at least as fast as N^-0.7; independent random points do measurably worse.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "ao/core/constants.h"
 #include "run_reference.h"

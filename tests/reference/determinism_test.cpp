@@ -1,8 +1,8 @@
 // Thread-count independence: G-buffer and reference bit-identical for 1, 3 and 8 threads
 // (ao::RunWithThreads sets both global_control and the arena, so 8 threads run on 2 cores).
-#include <cstring>
-
 #include <gtest/gtest.h>
+
+#include <cstring>
 
 #include "ao/core/builtin.h"
 #include "ao/core/parallel.h"

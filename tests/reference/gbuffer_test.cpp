@@ -1,9 +1,9 @@
 // G-buffer from Embree primary rays: analytic depth/normal/position at chosen pixels, sky, ids over
 // instances, single-sided culling, alpha masks, and "no masks => no filter".
-#include <cmath>
-
-#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "ao/core/loaders.h"
 #include "ao/reference/gbuffer_render.h"
@@ -116,7 +116,9 @@ TEST(GBuffer, IdsAreUniqueOverInstances) {
   const Camera cam = LookCamera({0, 0, 6}, {0, 0, 0}, 64, 32);
   const GBuffer g = RenderGBuffer(rs, cam, GBufferOptions{});
   // Pixel columns over the left quad, the gap and the right quad, on the middle row.
-  auto column = [&](double worldX) { return int(cam.ViewToPixel(glm::dvec3(cam.WorldToCamera() * glm::dvec4(worldX, 0.1, 0, 1))).x); };
+  auto column = [&](double worldX) {
+    return int(cam.ViewToPixel(glm::dvec3(cam.WorldToCamera() * glm::dvec4(worldX, 0.1, 0, 1))).x);
+  };
   const int yl = 15;
   EXPECT_GE(g.id(column(-1.5), yl), 2);
   EXPECT_LT(g.id(column(-1.5), yl), 10);
@@ -219,7 +221,7 @@ TEST(GBuffer, AlphaMaskedQuadIsSeenOnlyWhereOpaque) {
     return cam.ViewToPixel(glm::dvec3(cam.WorldToCamera() * glm::dvec4(x, y, 0, 1)));
   };
   const glm::dvec2 left = pixelOf(-0.5, 0.2), right = pixelOf(0.5, 0.2);
-  EXPECT_NEAR(g.depth(int(left.x), int(left.y)), 4.0, 1e-4);   // opaque half: the quad
+  EXPECT_NEAR(g.depth(int(left.x), int(left.y)), 4.0, 1e-4);    // opaque half: the quad
   EXPECT_NEAR(g.depth(int(right.x), int(right.y)), 6.0, 1e-4);  // transparent half: the wall
   EffectsSpec off;
   off.alphaMask = Tristate::kOff;
@@ -247,7 +249,9 @@ TEST(GBuffer, SponzaLeavesChangeWhatPrimaryRaysSee) {
   // Looking along the gallery at the hanging plants (Sponza units are ~cm).
   const Bounds b = s.WorldBounds();
   const glm::dvec3 c = b.Centre();
-  const Camera cam = LookCamera(c + glm::dvec3(-0.35 * (b.hi.x - b.lo.x), 0.0, 0.0), c + glm::dvec3(0.2 * (b.hi.x - b.lo.x), -0.05 * (b.hi.y - b.lo.y), 0.25 * (b.hi.z - b.lo.z)), 96, 64, 70.0);
+  const Camera cam = LookCamera(
+      c + glm::dvec3(-0.35 * (b.hi.x - b.lo.x), 0.0, 0.0),
+      c + glm::dvec3(0.2 * (b.hi.x - b.lo.x), -0.05 * (b.hi.y - b.lo.y), 0.25 * (b.hi.z - b.lo.z)), 96, 64, 70.0);
   const GBuffer g1 = RenderGBuffer(masked, cam, GBufferOptions{});
   const GBuffer g2 = RenderGBuffer(opaque, cam, GBufferOptions{});
   int differ = 0;

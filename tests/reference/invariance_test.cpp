@@ -1,11 +1,11 @@
 // Invariance under translation by 1e5 and scaling by 1e-3 and 1e4 (with radius and camera), unpaired
 // and paired (same seed), no self-occlusion acne, and the alpha-masked quad occluding only where its
 // texture is opaque.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
 #include <glm/gtc/matrix_transform.hpp>
-#include <gtest/gtest.h>
 
 #include "run_reference.h"
 #include "test_scenes.h"
@@ -45,7 +45,8 @@ TEST(Invariance, TranslationAndScaleChangeNothingBeyondNoise) {
   const auto ref = test::RunReference(BaseScene(glm::dmat4(1.0)), base, s);
   for (const Variant& v : {Variant{"translated 1e5", {1e5, -1e5, 1e5}, 1.0}, Variant{"scaled 1e-3", {0, 0, 0}, 1e-3},
                            Variant{"scaled 1e4", {0, 0, 0}, 1e4}}) {
-    const glm::dmat4 xf = glm::translate(glm::dmat4(1.0), v.translation) * glm::scale(glm::dmat4(1.0), glm::dvec3(v.scale));
+    const glm::dmat4 xf =
+        glm::translate(glm::dmat4(1.0), v.translation) * glm::scale(glm::dmat4(1.0), glm::dvec3(v.scale));
     Camera cam = base;
     cam.cameraToWorld[3] = glm::dvec4(glm::dvec3(xf * cam.cameraToWorld[3]), 1.0);  // rigid: move the eye only
     ReferenceSettings sv = s;
@@ -75,7 +76,7 @@ TEST(Invariance, TranslationAndScaleChangeNothingBeyondNoise) {
     std::printf("%-15s %d px, mean diff %+.2e, outliers %d, open %d, acne %d, sky mismatch %d\n", v.name, both,
                 diffSum / both, outliers, open, acne, skyMismatch);
     ASSERT_GT(both, 1000);
-    ASSERT_GT(open, 100);  // the open floor far from the occluders
+    ASSERT_GT(open, 100);                 // the open floor far from the occluders
     EXPECT_LE(skyMismatch, 2) << v.name;  // a silhouette pixel may flip with float rounding of the geometry
     EXPECT_LE(std::abs(diffSum / both), 4.0 * std::sqrt(varSum) / both) << v.name;
     // Per pixel 4-sigma: with t-distributed errors (7 dof) ~0.5% of pixels exceed it by chance.
@@ -195,7 +196,8 @@ TEST(AlphaMask, MaskedQuadOccludesOnlyWhereOpaque) {
     if (hm.instance != 0) continue;
     ++floorPx;
     const double a = masked.ref.image.accessibility.data[i], b = half.ref.image.accessibility.data[i];
-    const double se = std::sqrt(std::pow(masked.ref.image.stdError.data[i], 2) + std::pow(half.ref.image.stdError.data[i], 2));
+    const double se =
+        std::sqrt(std::pow(masked.ref.image.stdError.data[i], 2) + std::pow(half.ref.image.stdError.data[i], 2));
     if (std::abs(a - b) > 4.0 * se + 1e-6) ++differ;
     // Floor seen through the transparent half (x in (0.1, 0.9)).
     if (hm.position.x > 0.1 && hm.position.x < 0.9 && std::abs(hm.position.z) < 0.9) {

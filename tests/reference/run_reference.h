@@ -1,12 +1,12 @@
 // Test helper: G-buffer + reference for an ao::Scene, and per-pixel comparison with a closed form.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <optional>
-
-#include <gtest/gtest.h>
 
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
@@ -38,10 +38,10 @@ using TruthFn = std::function<std::optional<Truth>(const PrimaryHit&)>;
 
 struct Comparison {
   int pixels = 0;
-  double meanError = 0.0;     // mean of (A - truth) over compared pixels
-  double meanStderr = 0.0;    // standard error of that mean: sqrt(sum se^2) / pixels
+  double meanError = 0.0;   // mean of (A - truth) over compared pixels
+  double meanStderr = 0.0;  // standard error of that mean: sqrt(sum se^2) / pixels
   double meanAllowance = 0.0;
-  double meanZ2 = 0.0;        // mean of ((A - truth)/se)^2 over pixels with se > 0
+  double meanZ2 = 0.0;  // mean of ((A - truth)/se)^2 over pixels with se > 0
   double rmse = 0.0;
 };
 

@@ -1,12 +1,12 @@
 // Sampling primitives (src/sampling.cpp): Sobol matrices from Joe & Kuo, the table-driven product
 // against its bit-by-bit twin, (0,m,2)-net stratification before and after Owen scrambling and
 // shuffling, the nested property of the scramble, and uniformity over seeds.
-#include <set>
-#include <vector>
+#include "ao/core/sampling.h"
 
 #include <gtest/gtest.h>
 
-#include "ao/core/sampling.h"
+#include <set>
+#include <vector>
 
 namespace ao {
 namespace {
@@ -24,7 +24,8 @@ TEST(Sampling, TableProductEqualsBitByBitTwin) {
   std::uint32_t x = 12345;
   for (int n = 0; n < 20000; ++n) {
     x = Hash32(x + std::uint32_t(n));
-    for (int d = 0; d < kSobolDimensions; ++d) ASSERT_EQ(SobolSample(x, d), SobolSampleReference(x, d)) << x << " " << d;
+    for (int d = 0; d < kSobolDimensions; ++d)
+      ASSERT_EQ(SobolSample(x, d), SobolSampleReference(x, d)) << x << " " << d;
   }
 }
 

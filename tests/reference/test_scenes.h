@@ -3,10 +3,9 @@
 #pragma once
 
 #include <cmath>
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "ao/core/camera.h"
 #include "ao/core/constants.h"
@@ -28,7 +27,8 @@ inline void AddQuad(Mesh& mesh, glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 p2, glm
   }
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
-      const unsigned a = base + unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1) + 1, d = a + unsigned(n + 1);
+      const unsigned a = base + unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1) + 1,
+                     d = a + unsigned(n + 1);
       mesh.triangles.emplace_back(a, b, c);
       mesh.triangles.emplace_back(a, c, d);
     }
@@ -111,7 +111,8 @@ inline Mesh Sphere(glm::dvec3 centre, double r, int seg, int rings) {
     const double th = kPi * j / rings;
     for (int i = 0; i <= seg; ++i) {
       const double ph = 2 * kPi * i / seg;
-      m.positions.emplace_back(centre + r * glm::dvec3(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph)));
+      m.positions.emplace_back(centre +
+                               r * glm::dvec3(std::sin(th) * std::cos(ph), std::cos(th), -std::sin(th) * std::sin(ph)));
     }
   }
   for (int j = 0; j < rings; ++j) {

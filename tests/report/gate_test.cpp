@@ -19,7 +19,7 @@ TEST(Gate, DefaultSceneWithinBaseline) {
   const std::string dir = ao::test::ScratchDir("report_gate") + "/run";
   // These settings must match the ones the baseline was made with (docs/report.md).
   ASSERT_EQ(RunAovalLine("run " + ao::test::SourceDir() + "/scenes/demo.json --out " + dir +
-                     " --resolution 160x120 --spp 256 > /dev/null"),
+                         " --resolution 160x120 --spp 256 > /dev/null"),
             0);
   const std::string baseline = ao::test::SourceDir() + "/reports/baselines/demo.json";
   const char* update = std::getenv("AOVAL_UPDATE_BASELINES");

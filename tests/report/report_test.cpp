@@ -251,8 +251,8 @@ TEST(Cli, CompareCheckReport) {
   WriteGBuffer((dir / "g.exr").string(), SceneGBuffer());
   const std::string d = dir.string();
   const std::string common = " --scene box --label hbao-vs-ref --gbuffer " + d + "/g.exr ";
-  ASSERT_EQ(RunAovalLine("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " + d +
-                     "/m.json"),
+  ASSERT_EQ(RunAovalLine("compare " + d + "/hbao.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/good --json " +
+                         d + "/m.json"),
             0);
   EXPECT_TRUE(fs::is_regular_file(dir / "m.json"));
   ASSERT_EQ(RunAovalLine("compare " + d + "/worse.exr " + d + "/ref.exr" + common + "--out-dir " + d + "/bad"), 0);
@@ -260,7 +260,8 @@ TEST(Cli, CompareCheckReport) {
   ASSERT_EQ(RunAovalLine("check " + d + "/good --baseline " + baseline + " --update"), 0);
   EXPECT_EQ(RunAovalLine("check " + d + "/good --baseline " + baseline), 0);
   EXPECT_EQ(RunAovalLine("check " + d + "/good/metrics.json --baseline " + baseline + " --junit " + d + "/j.xml"), 0);
-  EXPECT_EQ(RunAovalLine("check " + d + "/bad --baseline " + baseline + " --junit " + d + "/j.xml"), int(kExitRegression));
+  EXPECT_EQ(RunAovalLine("check " + d + "/bad --baseline " + baseline + " --junit " + d + "/j.xml"),
+            int(kExitRegression));
   EXPECT_NE(ReadTextFile(d + "/j.xml").find("<failure"), std::string::npos);
   WriteTextFile(d + "/broken.json", "{\"format\": 1}");
   EXPECT_EQ(RunAovalLine("check " + d + "/good --baseline " + d + "/broken.json"), int(kExitError));

@@ -324,7 +324,8 @@ TEST(SweepCli, ShardedMergedEqualsUnsharded) {
   fs::copy(d + "/s1", d + "/glob/s1");
   ASSERT_EQ(RunAovalLine("sweep merge " + d + "/glob/s0 " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
   ASSERT_EQ(
-      RunAovalLine("sweep merge " + d + "/glob/s0 " + d + "/glob/merged " + d + "/glob/s1 --out " + d + "/glob/merged"), 0);
+      RunAovalLine("sweep merge " + d + "/glob/s0 " + d + "/glob/merged " + d + "/glob/s1 --out " + d + "/glob/merged"),
+      0);
   EXPECT_EQ(ReadTextFile(d + "/glob/merged/sweep.json"), ReadTextFile(d + "/merged/sweep.json"));
   // The reference ladder's error must fall with spp (the converged reference is independent).
   const auto& ladder = whole["reference"];

@@ -1,10 +1,10 @@
 // Shared test helpers.
 #include "support.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "ao/core/image_codec.h"
 

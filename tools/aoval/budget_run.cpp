@@ -1,11 +1,11 @@
 // The error budget's images for an HBAO run (budget_run.h).
 #include "budget_run.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -77,7 +77,8 @@ std::vector<std::uint8_t> ReachesBorder(const GBuffer& g, const HbaoSettings& hb
     for (int x = 0; x < w; ++x) {
       if (g.IsSky(x, y)) continue;
       const double z = g.depth(x, y);
-      const double r = std::min(cap, std::isfinite(hbao.radiusWorld) && z > 0.0 ? hbao.radiusWorld * g.camera.PixelsPerUnit(z) : cap);
+      const double r = std::min(
+          cap, std::isfinite(hbao.radiusWorld) && z > 0.0 ? hbao.radiusWorld * g.camera.PixelsPerUnit(z) : cap);
       const double toBorder = std::min({x + 0.5, y + 0.5, w - (x + 0.5), h - (y + 0.5)});
       reach[std::size_t(y) * std::size_t(w) + std::size_t(x)] = toBorder < r + 1.0;
     }
@@ -165,8 +166,8 @@ BudgetRun RunBudgetReferences(const RayScene& scene, const GBuffer& gbuffer, con
 void RunBudgetVariants(const GBuffer& gbuffer, const HbaoSettings& method, double sceneRmsStderr,
                        const BudgetRunSettings& settings, BudgetRun& out) {
   CheckBudgetSettings(settings);
-  out.tolerance = settings.convergenceTolerance > 0.0 ? settings.convergenceTolerance
-                                                      : AutoConvergenceTolerance(sceneRmsStderr);
+  out.tolerance =
+      settings.convergenceTolerance > 0.0 ? settings.convergenceTolerance : AutoConvergenceTolerance(sceneRmsStderr);
   out.levels.clear();
   out.convergedWithinTolerance = false;
   // The method: the run's resolution without blur; full resolution without blur; then doubled sampling.
@@ -188,7 +189,8 @@ void RunBudgetVariants(const GBuffer& gbuffer, const HbaoSettings& method, doubl
   out.convergedSettings = s;
   constexpr int kMaxSaoSamples = 1024;  // SaoSettings' cap
   auto more = [&] {
-    return sao ? s.sao.samples < kMaxSaoSamples : (s.directions < settings.maxDirections || s.steps < settings.maxSteps);
+    return sao ? s.sao.samples < kMaxSaoSamples
+               : (s.directions < settings.maxDirections || s.steps < settings.maxSteps);
   };
   while (more()) {
     if (sao) {

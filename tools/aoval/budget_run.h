@@ -14,21 +14,21 @@
 namespace ao::cli {
 
 struct BudgetRunSettings {
-  int guardBandPx = -1;               // default -1 = AutoGuardBand; >= 0 px per side otherwise
-  double convergenceTolerance = -1.0; // default -1 = auto; > 0: X_conv is reached when doubling the
-                                      // directions and steps changes the image by an RMS below this
-  int maxDirections = 96;             // caps of the doubling, [1, 256] and [1, 1024]: the
-                                      // last doubling costs as much as all before it; on the
-                                      // demo 48 -> 96 changes the image by 2.0e-3 RMS
+  int guardBandPx = -1;                // default -1 = AutoGuardBand; >= 0 px per side otherwise
+  double convergenceTolerance = -1.0;  // default -1 = auto; > 0: X_conv is reached when doubling the
+                                       // directions and steps changes the image by an RMS below this
+  int maxDirections = 96;              // caps of the doubling, [1, 256] and [1, 1024]: the
+                                       // last doubling costs as much as all before it; on the
+                                       // demo 48 -> 96 changes the image by 2.0e-3 RMS
   int maxSteps = 96;
-  bool traceWholeGuard = false;       // default false; true traces R_guard at every pixel (tests)
-  int referenceDivisor = 4;           // default 4, [1, 64]: R_layer and R_guard take 1/this of the
-                                      // scene reference's samples (adaptive: its target times the
-                                      // square root), so their standard errors are about twice
-                                      // R_scene's at 4 -- the budget's terms are >= 0.01 where they
-                                      // matter, and the depth layer's dense mesh traces ~2.4x slower
-                                      // per ray than the demo scene (measured), so full count would
-                                      // triple the run's time
+  bool traceWholeGuard = false;  // default false; true traces R_guard at every pixel (tests)
+  int referenceDivisor = 4;      // default 4, [1, 64]: R_layer and R_guard take 1/this of the
+                                 // scene reference's samples (adaptive: its target times the
+                                 // square root), so their standard errors are about twice
+                                 // R_scene's at 4 -- the budget's terms are >= 0.01 where they
+                                 // matter, and the depth layer's dense mesh traces ~2.4x slower
+                                 // per ray than the demo scene (measured), so full count would
+                                 // triple the run's time
 };
 
 // The guard band g (pixels per side) that holds every occluder HBAO could reach: the largest
@@ -54,8 +54,8 @@ struct BudgetRun {
   HbaoResult raw;         // X_raw: the run's sampling, full resolution, no blur
   HbaoResult resolution;  // X_res: the run's resolution and upsampling, no blur
   HbaoSettings convergedSettings;
-  ReferenceSettings layerSettings;  // what R_layer and R_guard used
-  std::vector<ConvergenceLevel> levels;  // from the run's (directions, steps), doubling both
+  ReferenceSettings layerSettings;        // what R_layer and R_guard used
+  std::vector<ConvergenceLevel> levels;   // from the run's (directions, steps), doubling both
   bool convergedWithinTolerance = false;  // false when the caps stopped the doubling first
   double tolerance = 0.0;
   double layerMs = 0.0, guardMs = 0.0, hbaoMs = 0.0;

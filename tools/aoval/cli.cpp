@@ -1,13 +1,13 @@
 // RunCli: the whole command line in-process (cli.h).
 #include "cli.h"
 
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <new>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "ao/core/error.h"
 #include "ao/core/memory.h"
@@ -77,8 +77,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       ->check(CLI::Range(1, 1024));
   app.add_option("--json", global.jsonPath, "Write the run's JSON record (settings, timings, results) to FILE");
   bool noProgress = false;
-  app.add_flag("--no-progress", noProgress, "No progress bars on stderr (default: shown when it is a terminal, "
-                                            "unless AOVAL_NO_PROGRESS is set)");
+  app.add_flag("--no-progress", noProgress,
+               "No progress bars on stderr (default: shown when it is a terminal, "
+               "unless AOVAL_NO_PROGRESS is set)");
   double memoryLimitMb = 0.0;
   app.add_option("--memory-limit-mb", memoryLimitMb,
                  "Memory budget in MiB for the big allocations (default: AOVAL_MEMORY_LIMIT_MB, else half the RAM)")

@@ -55,8 +55,7 @@ void AddCompareCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       "compare",
       "Compare TEST.exr with REF.exr: MAE, RMSE, bias, max, p95/p99, PSNR, SSIM, noise-aware MSE per region");
   sub->add_option("test", opt->testPath, "AO EXR under test (channel Y)")->required();
-  sub->add_option("reference", opt->referencePath, "Reference AO EXR (Y; stderr and spp when ray traced)")
-      ->required();
+  sub->add_option("reference", opt->referencePath, "Reference AO EXR (Y; stderr and spp when ray traced)")->required();
   sub->add_option("--gbuffer", opt->gbufferPath, "G-buffer EXR: masks sky by id and enables the regions");
   sub->add_option("--out-dir", opt->outDir, "Write metrics.json, previews, error PNGs and EXRs into DIR");
   sub->add_option("--radius", opt->radius,

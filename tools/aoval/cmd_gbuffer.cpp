@@ -1,10 +1,10 @@
 // `aoval gbuffer SCENE --out FILE.exr`: primary visibility through every pixel centre (Embree),
 // written as one multichannel EXR with the camera in its header (DESIGN.md §3).
-#include <cmath>
-#include <optional>
-
 #include <fmt/format.h>
 #include <fmt/ostream.h>
+
+#include <cmath>
+#include <optional>
 
 #include "ao/core/gbuffer.h"
 #include "ao/core/manifest.h"
@@ -31,15 +31,15 @@ void AddGbufferCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto args = std::make_shared<GbufferArgs>();
   CLI::App* sub = app.add_subcommand("gbuffer", "Render the G-buffer of SCENE to a multichannel EXR");
   sub->add_option("SCENE", args->scene, "Manifest (.json), model (.gltf/.glb/.obj) or builtin:NAME?k=v")->required();
-  sub->add_option("--out", args->out, "Output EXR (channels Z, N.*, P.*, id; Ns.* with --shading-normals)")
-      ->required();
+  sub->add_option("--out", args->out, "Output EXR (channels Z, N.*, P.*, id; Ns.* with --shading-normals)")->required();
   sub->add_option("--resolution", args->resolution, "WxH, overriding the manifest");
   sub->add_flag("--shading-normals", args->shadingNormals, "Also write interpolated shading normals (Ns.X Ns.Y Ns.Z)");
   sub->callback([args, &global, &run] {
     run = [args, &global] {
       const double t0 = NowMs();
       std::optional<std::array<int, 2>> res;
-      if (!args->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(args->resolution); });
+      if (!args->resolution.empty())
+        res = ParseOption("--resolution", [&] { return ParseResolution(args->resolution); });
       const ResolvedScene resolved = ResolveScene(ManifestFromArgument(args->scene), res);
       const double tLoad = NowMs();
       RayScene rays(resolved.scene, resolved.manifest.effects, ViewFrameCentre(resolved.scene, resolved.camera));

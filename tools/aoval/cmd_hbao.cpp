@@ -1,13 +1,13 @@
 // `aoval hbao GBUFFER.exr --out hbao.exr`: CPU HBAO (hbao_cpu) on a G-buffer EXR, every parameter
 // an option; defaults < the G-buffer's recorded radius (aoval:aoRadius) < the manifest's "ao" and
 // "hbao" sections (--manifest) < the command line.
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
-
-#include <fmt/format.h>
-#include <fmt/ostream.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/exr_io.h"
@@ -54,38 +54,48 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       "hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008), or with --method GTAO or SAO, on a G-buffer EXR");
   sub->alias("ssao");
   auto* oMethod = sub->add_option("--method", a->method, "hbao | gtao | gtao-bitmask | sao (default hbao)");
-  auto* oThickness = sub->add_option("--thickness", a->thickness, "gtao-bitmask: occluder thickness, world units or inf (default: half the radius)");
-  auto* oSectors = sub->add_option("--sectors", a->sectors, "gtao-bitmask: sectors per slice (default 32)")->check(CLI::Range(1, 32));
-  auto* oSamples = sub->add_option("--samples", a->samples, "sao: spiral samples per pixel (default 16)")->check(CLI::Range(1, 1024));
+  auto* oThickness = sub->add_option("--thickness", a->thickness,
+                                     "gtao-bitmask: occluder thickness, world units or inf (default: half the radius)");
+  auto* oSectors = sub->add_option("--sectors", a->sectors, "gtao-bitmask: sectors per slice (default 32)")
+                       ->check(CLI::Range(1, 32));
+  auto* oSamples = sub->add_option("--samples", a->samples, "sao: spiral samples per pixel (default 16)")
+                       ->check(CLI::Range(1, 1024));
   auto* oTurns = sub->add_option("--spiral-turns", a->spiralTurns, "sao: turns of the spiral (default 7)");
   auto* oSaoBias = sub->add_option("--sao-bias", a->saoBias, "sao: bias subtracted from n.v (default 0.1)");
   auto* oIntensity = sub->add_option("--intensity", a->intensity, "sao: intensity (default 1)");
   sub->add_option("GBUFFER", a->gbuffer, "G-buffer EXR (from `aoval gbuffer` or your engine)")->required();
   sub->add_option("--out", a->out, "Output AO EXR (channel Y = accessibility)")->required();
   sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and \"hbao\" sections");
-  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd, GTAO: slices (default 6)")->check(CLI::Range(1, 256));
-  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns, GTAO: per side (default 6)")->check(CLI::Range(1, 1024));
+  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd, GTAO: slices (default 6)")
+                          ->check(CLI::Range(1, 256));
+  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns, GTAO: per side (default 6)")
+                     ->check(CLI::Range(1, 1024));
   auto* oRadius = sub->add_option(
       "--radius", a->radius,
       "AO radius R in world units, or inf (default: the manifest's, else the G-buffer's aoval:aoRadius)");
-  auto* oMaxPx = sub->add_option("--max-radius-px", a->maxRadiusPx, "Maximum projected radius in AO pixels (default 64)");
+  auto* oMaxPx =
+      sub->add_option("--max-radius-px", a->maxRadiusPx, "Maximum projected radius in AO pixels (default 64)");
   auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90) (default 0)");
   auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (default quadratic)");
   auto* oRes = sub->add_option("--resolution", a->resolution, "AO resolution: full | half (default half)");
   auto* oBlurR = sub->add_option("--blur-radius", a->blurRadius, "Blur radius in pixels, 0 = off (default 7: 15x15)");
   auto* oBlurS = sub->add_option("--blur-sharpness", a->blurSharpness, "Blur depth sharpness (default 16)");
-  auto* oNormals = sub->add_option("--normals", a->normals, "gbuffer | reconstruct (for --tangent normal; default gbuffer)");
+  auto* oNormals =
+      sub->add_option("--normals", a->normals, "gbuffer | reconstruct (for --tangent normal; default gbuffer)");
   auto* oTangent = sub->add_option("--tangent", a->tangent, "gradient | normal (default gradient)");
   auto* oPattern = sub->add_option("--pattern", a->pattern, "Rotation/jitter pattern: none | NxN (default 4x4)");
-  auto* oOff = sub->add_option("--offscreen", a->offscreen, "unoccluded | clamp (default unoccluded: never invents occlusion)");
+  auto* oOff =
+      sub->add_option("--offscreen", a->offscreen, "unoccluded | clamp (default unoccluded: never invents occlusion)");
   sub->add_option("--simd", a->simd, "auto | scalar | sse4 | avx2 | avx3 (default auto)");
   sub->add_option("--implementation", a->implementation, "simd | scalar-twin (the plain C++ twin; default simd)");
   sub->add_option("--seed", a->seed, "Seed of the rotation/jitter pattern (default 1)");
   // One name and one rule with `aoval run --repeats`: one untimed warm-up, then N timed runs.
-  sub->add_option("--repeats,--repeat", a->repeat, "Timed runs after one untimed warm-up (median and spread in the JSON; default 1)")
+  sub->add_option("--repeats,--repeat", a->repeat,
+                  "Timed runs after one untimed warm-up (median and spread in the JSON; default 1)")
       ->check(CLI::Range(1, 1000));
   sub->callback([a, &global, &run, oDirections, oSteps, oRadius, oMaxPx, oBias, oFalloff, oRes, oBlurR, oBlurS,
-                 oNormals, oTangent, oPattern, oOff, oMethod, oThickness, oSectors, oSamples, oTurns, oSaoBias, oIntensity] {
+                 oNormals, oTangent, oPattern, oOff, oMethod, oThickness, oSectors, oSamples, oTurns, oSaoBias,
+                 oIntensity] {
     run = [=, &global] {
       const SsaoMethod method = ParseOption("--method", [&] { return ParseSsaoMethod(a->method); });
       HbaoSettings s;
@@ -99,8 +109,8 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (!a->manifest.empty()) {
         const Manifest m = LoadManifest(a->manifest);
         s = MethodSettingsFromManifest(m, method, s.radiusWorld);
-        const bool fromSection = method == SsaoMethod::kHbao ? bool(m.hbao.radius)
-                                 : method == SsaoMethod::kGtao ? bool(m.gtao.common.radius)
+        const bool fromSection = method == SsaoMethod::kHbao          ? bool(m.hbao.radius)
+                                 : method == SsaoMethod::kGtao        ? bool(m.gtao.common.radius)
                                  : method == SsaoMethod::kGtaoBitmask ? bool(m.gtaoBitmask.common.radius)
                                                                       : bool(m.sao.common.radius);
         if (fromSection || m.ao.radius) radiusFrom = "manifest";
@@ -122,7 +132,8 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (oPattern->count()) s.patternSize = ParseOption("--pattern", [&] { return ParseHbaoPattern(a->pattern); });
       if (oOff->count()) s.offscreen = ParseOption("--offscreen", [&] { return ParseHbaoOffscreen(a->offscreen); });
       if (oThickness->count())
-        s.gtao.thicknessWorld = ParseOption("--thickness", [&] { return ParseRadiusText(a->thickness, "--thickness"); });
+        s.gtao.thicknessWorld =
+            ParseOption("--thickness", [&] { return ParseRadiusText(a->thickness, "--thickness"); });
       if (oSectors->count()) s.gtao.sectors = a->sectors;
       if (oSamples->count()) s.sao.samples = a->samples;
       if (oTurns->count()) s.sao.spiralTurns = a->spiralTurns;
@@ -131,14 +142,16 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const bool gtaoOnly = oThickness->count() || oSectors->count();
       const bool saoOnly = oSamples->count() || oTurns->count() || oSaoBias->count() || oIntensity->count();
       if ((oBias->count() || oFalloff->count()) && method != SsaoMethod::kHbao)
-        throw UsageError("--angle-bias-deg and --falloff are options of --method hbao: only HBAO takes an angle bias "
-                         "and a falloff");
+        throw UsageError(
+            "--angle-bias-deg and --falloff are options of --method hbao: only HBAO takes an angle bias "
+            "and a falloff");
       if (gtaoOnly && method != SsaoMethod::kGtaoBitmask)
         throw UsageError("--thickness and --sectors are options of --method gtao-bitmask");
       if (saoOnly && method != SsaoMethod::kSao)
         throw UsageError("--samples, --spiral-turns, --sao-bias and --intensity are options of --method sao");
       s.patternSeed = a->seed;
-      if (a->implementation == "scalar-twin") s.implementation = HbaoImplementation::kScalarTwin;
+      if (a->implementation == "scalar-twin")
+        s.implementation = HbaoImplementation::kScalarTwin;
       else if (a->implementation != "simd")
         throw UsageError(fmt::format("--implementation '{}' is not one of simd, scalar-twin", a->implementation));
       s.Validate();
@@ -165,7 +178,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       HbaoTimingSeries times;
       const HbaoResult r = RunHbaoTimed(g, s, 1, a->repeat, times);
       const std::vector<double>&prep = times.prepare, &ao = times.ao, &up = times.upsample, &blur = times.blur,
-                                &total = times.total;
+            &total = times.total;
       AoImage image;
       image.accessibility = r.accessibility;
       image.attributes["producer"] = Name(s.method);
@@ -193,7 +206,7 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         rec["simd_target"] = r.target;
         rec["simd_requested"] = a->simd;
         rec["seed"] = s.patternSeed;
-        rec["radius_from"] = radiusFrom;  // "command line", "manifest" or "gbuffer" (aoval:aoRadius)
+        rec["radius_from"] = radiusFrom;        // "command line", "manifest" or "gbuffer" (aoval:aoRadius)
         rec["settings"] = HbaoSettingsJson(s);  // the one writer of HBAO settings (settings.h)
         rec["resolution"] = {g.Width(), g.Height()};
         rec["ao_resolution"] = {r.rawAccessibility.width, r.rawAccessibility.height};
@@ -213,8 +226,8 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                              {"write", tWrite - tWriteStart}};
         WriteJson(global.jsonPath, rec);
       }
-      fmt::print(Out(), "wrote {} ({}x{}, AO at {}x{}, {} target, mean A {:.4f}, AO {:.2f} ms, total {:.2f} ms)\n", a->out,
-                 g.Width(), g.Height(), r.rawAccessibility.width, r.rawAccessibility.height, r.target, mean,
+      fmt::print(Out(), "wrote {} ({}x{}, AO at {}x{}, {} target, mean A {:.4f}, AO {:.2f} ms, total {:.2f} ms)\n",
+                 a->out, g.Width(), g.Height(), r.rawAccessibility.width, r.rawAccessibility.height, r.target, mean,
                  aoStat.median, Summarise(total).median);
       return 0;
     };

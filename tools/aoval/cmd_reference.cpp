@@ -1,12 +1,12 @@
 // `aoval reference SCENE --out ref.exr`: the ray-traced AO ground truth (Y, stderr, spp) with its
 // JSON record; `--debug-pixel x,y` recomputes one pixel and prints its estimate and error.
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
-
-#include <fmt/format.h>
-#include <fmt/ostream.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
@@ -29,7 +29,8 @@ namespace ao::cli {
 namespace {
 
 struct ReferenceArgs {
-  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler, falloffQuery;
+  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler,
+      falloffQuery;
   std::string occluders = "scene";
   int guardBand = 0;
   double angleBiasDeg = 0.0, spread = 0.8, falloffExponent = 1.0, stderrTarget = 0.0, timeBudgetS = 0.0;
@@ -50,7 +51,8 @@ std::array<int, 2> ParsePixel(const std::string& text) {
 
 void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<ReferenceArgs>();
-  CLI::App* sub = app.add_subcommand("reference", "Ray-trace the AO ground truth of SCENE (EXR channels Y, stderr, spp)");
+  CLI::App* sub =
+      app.add_subcommand("reference", "Ray-trace the AO ground truth of SCENE (EXR channels Y, stderr, spp)");
   sub->add_option("SCENE", a->scene,
                   "Manifest (.json), model (.gltf/.glb/.obj), builtin:NAME?k=v, or an engine's G-buffer (.exr, with "
                   "--occluders depth-layer: the depth-layer truth of its own depth)")
@@ -59,16 +61,20 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
   auto* oDef = sub->add_option("--definition", a->definition,
                                "hbao | cosine | mentalray | custom (default: the manifest's definition, else hbao)");
-  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius R in world units, or inf (default: manifest, else the scene's)");
-  auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (overrides the definition)");
+  auto* oRadius = sub->add_option("--radius", a->radius,
+                                  "AO radius R in world units, or inf (default: manifest, else the scene's)");
+  auto* oFalloff =
+      sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (overrides the definition)");
   auto* oWeighting = sub->add_option("--weighting", a->weighting, "uniform | cosine (overrides the definition)");
   auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90)");
   auto* oNormals = sub->add_option("--normals", a->normals, "geometric | shading (default geometric)");
   auto* oSpread = sub->add_option("--spread", a->spread, "mentalray: spread in (0, 1] (default 0.8)");
-  auto* oExp = sub->add_option("--falloff-exponent", a->falloffExponent, "mentalray: falloff exponent p > 0 (default 1)");
+  auto* oExp =
+      sub->add_option("--falloff-exponent", a->falloffExponent, "mentalray: falloff exponent p > 0 (default 1)");
   auto* oSpp = sub->add_option("--spp", a->spp, "Samples per pixel: the count, or the cap when adaptive (default 1024)")
                    ->check(CLI::Range(std::int64_t(1), (std::int64_t(1) << 31) - 1));
-  auto* oTarget = sub->add_option("--stderr-target", a->stderrTarget, "Adaptive: per-pixel standard-error target (0 = off)");
+  auto* oTarget =
+      sub->add_option("--stderr-target", a->stderrTarget, "Adaptive: per-pixel standard-error target (0 = off)");
   auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds; no new round starts after it (0 = none)");
   auto* oSeed = sub->add_option("--seed", a->seed, "Seed of the Owen scrambles (default 1)");
   sub->add_option("--replicates", a->replicates, "Independent scrambles per pixel for the error bars (default 8)");
@@ -88,7 +94,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->callback([a, &global, &run, oOut, oDef, oRadius, oFalloff, oWeighting, oBias, oNormals, oSpread, oExp, oSpp,
                  oTarget, oBudget, oSeed] {
     run = [=, &global] {
-      if (a->debugPixel.empty() && !oOut->count()) throw UsageError("reference: --out FILE.exr is required (or --debug-pixel x,y)");
+      if (a->debugPixel.empty() && !oOut->count())
+        throw UsageError("reference: --out FILE.exr is required (or --debug-pixel x,y)");
       const double t0 = NowMs();
       std::optional<std::array<int, 2>> res;
       if (!a->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(a->resolution); });
@@ -99,18 +106,21 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (engine) {
         if (a->occluders != "depth-layer")
           throw UsageError(fmt::format("{}: a G-buffer has no scene to trace; use --occluders depth-layer", a->scene));
-        if (a->guardBand > 0) throw UsageError(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
-        if (!a->resolution.empty()) throw UsageError(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
+        if (a->guardBand > 0)
+          throw UsageError(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
+        if (!a->resolution.empty())
+          throw UsageError(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
         engineGBuffer = ReadGBuffer(a->scene);
         if (!oRadius->count() && !engineGBuffer->aoRadiusWorld)
-          throw Error(fmt::format("{}: the G-buffer records no AO radius (aoval:aoRadius); pass --radius R in its "
-                                  "world units",
-                                  a->scene));
+          throw Error(
+              fmt::format("{}: the G-buffer records no AO radius (aoval:aoRadius); pass --radius R in its "
+                          "world units",
+                          a->scene));
         resolved.camera = engineGBuffer->camera;
         resolved.scene.source = a->scene;
         resolved.defaultRadiusWorld =
             oRadius->count() ? ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); })
-                            : *engineGBuffer->aoRadiusWorld;
+                             : *engineGBuffer->aoRadiusWorld;
       } else {
         resolved = ResolveScene(ManifestFromArgument(a->scene), res);
       }
@@ -134,9 +144,11 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (oExp->count()) withOptions.ao.falloffExponent = a->falloffExponent;
       AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld,
                                                 oDef->count() ? "--definition" : "");
-      if (oRadius->count()) def.radiusWorld = ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); });
+      if (oRadius->count())
+        def.radiusWorld = ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); });
       bool overridden = false;
-      if (oFalloff->count()) def.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); }), overridden = true;
+      if (oFalloff->count())
+        def.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); }), overridden = true;
       if (oWeighting->count())
         def.weighting = ParseOption("--weighting", [&] { return ParseWeighting(a->weighting); }), overridden = true;
       if (oBias->count()) def.angleBiasRad = a->angleBiasDeg * kPi / 180.0, overridden = defName != "hbao";
@@ -152,8 +164,10 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       s.replicates = a->replicates;
       s.batchSpp = a->batch;
       s.minSpp = a->minSpp;
-      if (a->falloffQuery == "intersect") s.falloffQuery = FalloffQuery::kIntersect;
-      else if (a->falloffQuery == "occlusion") s.falloffQuery = FalloffQuery::kOcclusion;
+      if (a->falloffQuery == "intersect")
+        s.falloffQuery = FalloffQuery::kIntersect;
+      else if (a->falloffQuery == "occlusion")
+        s.falloffQuery = FalloffQuery::kOcclusion;
       else if (!a->falloffQuery.empty())
         throw UsageError(fmt::format("--falloff-query '{}' is not one of occlusion, intersect", a->falloffQuery));
       const bool depthLayer = a->occluders == "depth-layer";
@@ -162,7 +176,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (!depthLayer && a->guardBand > 0) throw UsageError("--guard-band applies to --occluders depth-layer");
       if (depthLayer && !a->debugPixel.empty())
         throw UsageError("--debug-pixel traces the scene; it does not combine with --occluders depth-layer");
-      if (a->sampler == "independent") s.sampler = SamplerKind::kIndependent;
+      if (a->sampler == "independent")
+        s.sampler = SamplerKind::kIndependent;
       else if (!a->sampler.empty() && a->sampler != "owen-sobol")
         throw UsageError(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
       s.Validate();
@@ -197,9 +212,10 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                          {"guard_band_px", a->guardBand},
                          {"falloff_query", s.falloffQuery == FalloffQuery::kOcclusion ? "occlusion" : "intersect"},
                          {"sampler", s.sampler == SamplerKind::kOwenSobol ? "owen-sobol" : "independent"},
-                         {"stopping", "pilot until the 95% upper confidence bound of its standard error <= sqrt(2) target, "
-                                      "then as many samples on fresh scrambles; estimate from both, error bar "
-                                      "from the fresh ones"}};
+                         {"stopping",
+                          "pilot until the 95% upper confidence bound of its standard error <= sqrt(2) target, "
+                          "then as many samples on fresh scrambles; estimate from both, error bar "
+                          "from the fresh ones"}};
 
       if (!a->debugPixel.empty()) {
         const auto [x, y] = ParsePixel(a->debugPixel);
@@ -216,10 +232,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         if (hit.IsSky()) {
           fmt::print(Out(), "  sky: A = 1, stderr 0, spp 0\n");
         } else {
-          fmt::print(Out(), "  hit instance {} triangle {} at ({:.9g}, {:.9g}, {:.9g}), normal ({:.6f}, {:.6f}, {:.6f})\n",
-                     hit.instance, hit.primitive, hit.position.x, hit.position.y, hit.position.z,
-                     hit.geometricNormal.x, hit.geometricNormal.y, hit.geometricNormal.z);
-          fmt::print(Out(), "  A = {:.6f}  stderr {:.6f}  spp {}  rays {}\n", e.accessibility, e.stdError, e.spp, e.raysTraced);
+          fmt::print(Out(),
+                     "  hit instance {} triangle {} at ({:.9g}, {:.9g}, {:.9g}), normal ({:.6f}, {:.6f}, {:.6f})\n",
+                     hit.instance, hit.primitive, hit.position.x, hit.position.y, hit.position.z, hit.geometricNormal.x,
+                     hit.geometricNormal.y, hit.geometricNormal.z);
+          fmt::print(Out(), "  A = {:.6f}  stderr {:.6f}  spp {}  rays {}\n", e.accessibility, e.stdError, e.spp,
+                     e.raysTraced);
           std::string reps;
           for (double r : e.replicateMeans) reps += fmt::format(" {:.6f}", r);
           fmt::print(Out(), "  replicate means (A):{}\n", reps);
@@ -244,8 +262,9 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       if (depthLayer) {
         CheckMemory(64.0 * 4.0 * double(traced.width) * double(traced.height),
                     fmt::format("{}: {}x{} depth-layer reference", a->scene, traced.width, traced.height));
-        const GBuffer g = engine ? *engineGBuffer
-                                 : RenderGBuffer(*sceneRays, traced, GBufferOptions{def.normals == NormalSource::kShading});
+        const GBuffer g =
+            engine ? *engineGBuffer
+                   : RenderGBuffer(*sceneRays, traced, GBufferOptions{def.normals == NormalSource::kShading});
         if (def.normals == NormalSource::kShading && g.snx.data.empty())
           throw Error(fmt::format("{}: the shading-normal definition needs the G-buffer's Ns channels", a->scene));
         layerScene.emplace(DepthLayerScene(g));
@@ -303,16 +322,15 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                         {"mean_accessibility", meanA},
                         {"rounds", st.rounds},
                         {"time_budget_reached", st.timeBudgetReached}};
-      rec["timings_ms"] = {{"load", tLoad - t0},
-                           {"build_bvh", tBuild - tLoad},
-                           {"primary_rays", tPrimary - tBuild},
-                           {"reference", tRef - tPrimary},
-                           {"write", tWrite - tRef},
-                           {"total", tWrite - t0}};
+      rec["timings_ms"] = {
+          {"load", tLoad - t0},           {"build_bvh", tBuild - tLoad}, {"primary_rays", tPrimary - tBuild},
+          {"reference", tRef - tPrimary}, {"write", tWrite - tRef},      {"total", tWrite - t0}};
       if (!global.jsonPath.empty()) WriteJson(global.jsonPath, rec);
-      fmt::print(Out(), "wrote {} ({}x{}): mean A {:.4f}, mean stderr {:.5f}, max {:.5f}, {} rays ({:.1f} M rays/s), {} rounds{}\n",
-                 a->out, cam.width, cam.height, meanA, st.meanStderr, st.maxStderr, st.raysTraced,
-                 st.raysPerSecond * 1e-6, st.rounds, st.timeBudgetReached ? " (time budget reached)" : "");
+      fmt::print(
+          Out(),
+          "wrote {} ({}x{}): mean A {:.4f}, mean stderr {:.5f}, max {:.5f}, {} rays ({:.1f} M rays/s), {} rounds{}\n",
+          a->out, cam.width, cam.height, meanA, st.meanStderr, st.maxStderr, st.raysTraced, st.raysPerSecond * 1e-6,
+          st.rounds, st.timeBudgetReached ? " (time budget reached)" : "");
       return 0;
     };
   });

@@ -1,9 +1,9 @@
 // `aoval run SCENE --out DIR`: the main job (pipeline.h). This file is its command line: the
 // options, laid over the manifest, and the call.
+#include <fmt/format.h>
+
 #include <memory>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "ao/core/manifest.h"
 #include "ao/core/parallel.h"
@@ -30,14 +30,18 @@ struct RunArgs {
 void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* sub = app.add_subcommand(
-      "run", "The main job: G-buffer, references (hbao and cosine definitions), HBAO (and the other methods listed), "
-             "comparisons, error budget and report in DIR");
+      "run",
+      "The main job: G-buffer, references (hbao and cosine definitions), HBAO (and the other methods listed), "
+      "comparisons, error budget and report in DIR");
   sub->add_option("SCENE", a->scene, "Manifest (.json), model (.gltf/.glb/.obj) or builtin:NAME?k=v")->required();
   sub->add_option("--out", a->out, "Results folder (created; an earlier aoval results folder is replaced)")->required();
   sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
-  auto* oRadius = sub->add_option("--radius", a->radius, "AO radius for both sides, world units or inf (overrides the manifest)");
-  auto* oSpp = sub->add_option("--spp", a->spp, "Reference samples per pixel (cap when adaptive; default: manifest, else 1024)");
-  auto* oTarget = sub->add_option("--stderr-target", a->stderrTarget, "Reference per-pixel standard-error target (0 = fixed spp)");
+  auto* oRadius =
+      sub->add_option("--radius", a->radius, "AO radius for both sides, world units or inf (overrides the manifest)");
+  auto* oSpp =
+      sub->add_option("--spp", a->spp, "Reference samples per pixel (cap when adaptive; default: manifest, else 1024)");
+  auto* oTarget =
+      sub->add_option("--stderr-target", a->stderrTarget, "Reference per-pixel standard-error target (0 = fixed spp)");
   auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds per reference definition (0 = none)");
   auto* oSeed = sub->add_option("--seed", a->seed, "Reference seed (default: manifest, else 1)");
   auto* oMethods = sub->add_option("--methods", a->methods,
@@ -47,7 +51,7 @@ void AddRunCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--repeats", a->repeats, "Timed runs of each method after one warm-up (median and spread recorded)")
       ->check(CLI::Range(1, 1000));
   sub->add_flag("--no-budget", a->noBudget,
-               "Skip the error budget (depth-layer references and method variants; on by default)");
+                "Skip the error budget (depth-layer references and method variants; on by default)");
   sub->add_option("--baseline", a->baseline, "Baseline JSON: adds the regression gate (exit 3 on a regression)");
   sub->callback([a, &global, &run, oRadius, oSpp, oTarget, oBudget, oSeed, oMethods] {
     run = [=, &global]() -> int {

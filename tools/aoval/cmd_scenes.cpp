@@ -1,8 +1,8 @@
 // `aoval scenes`: lists the built-in scenes, one per line, with their parameters.
-#include <cstdio>
-
 #include <fmt/format.h>
 #include <fmt/ostream.h>
+
+#include <cstdio>
 
 #include "ao/core/builtin.h"
 #include "cli.h"
@@ -11,7 +11,8 @@
 namespace ao::cli {
 
 void AddScenesCommand(CLI::App& app, GlobalOptions&, RunFn& run) {
-  CLI::App* sub = app.add_subcommand("scenes", "List the built-in scenes (builtin:NAME?key=value) and their parameters");
+  CLI::App* sub =
+      app.add_subcommand("scenes", "List the built-in scenes (builtin:NAME?key=value) and their parameters");
   sub->callback([&run] {
     run = [] {
       for (const BuiltinInfo& info : Builtins()) {

@@ -165,8 +165,9 @@ int RunSweep(const SweepOptions& o, int threads) {
     if (p.kind == "hbao") {
       // The method's own settings from the manifest, then the grid's values.
       const SsaoMethod method = ParseSsaoMethod(p.method);
-      HbaoSettings s = method == SsaoMethod::kHbao ? sceneHbao
-                                                   : MethodSettingsFromManifest(scene.manifest, method, scene.defaultRadiusWorld);
+      HbaoSettings s = method == SsaoMethod::kHbao
+                           ? sceneHbao
+                           : MethodSettingsFromManifest(scene.manifest, method, scene.defaultRadiusWorld);
       s.directions = p.directions;
       s.steps = p.steps;
       if (method == SsaoMethod::kSao) s.sao.samples = p.samples;
@@ -208,8 +209,8 @@ int RunSweep(const SweepOptions& o, int threads) {
     for (const report::RegionMetrics& m : cmp.regions)
       if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
     fmt::print(Out(), "sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
-               p.kind == "hbao" ? report::SweepPointName(report::PointJson(p)) : fmt::format("{} spp", p.spp),
-               median, c.metric, rec.value(c.metric, 0.0));
+               p.kind == "hbao" ? report::SweepPointName(report::PointJson(p)) : fmt::format("{} spp", p.spp), median,
+               c.metric, rec.value(c.metric, 0.0));
     Out().flush();
     records.push_back(std::move(rec));
   }

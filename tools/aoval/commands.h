@@ -2,16 +2,15 @@
 // subcommand is chosen, stores its body in `run`; main() runs it under the thread limit.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 namespace ao::cli {
 
 struct GlobalOptions {
-  int threads = 0;        // 0: all hardware threads
-  std::string jsonPath;   // --json FILE: the run's JSON record
+  int threads = 0;       // 0: all hardware threads
+  std::string jsonPath;  // --json FILE: the run's JSON record
 };
 
 using RunFn = std::function<int()>;

@@ -1,18 +1,18 @@
 // The main job (pipeline.h): what `aoval run` does, step by step.
 #include "pipeline.h"
 
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
-#include <limits>
 #include <numbers>
 #include <optional>
-#include <unistd.h>
-
-#include <fmt/format.h>
-#include <fmt/ostream.h>
 
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
@@ -131,11 +131,12 @@ nlohmann::json MethodRecord(const MethodRun& r, int repeats) {
           {"samples", r.result.samples},
           {"ns_per_sample", r.result.samples > 0 ? 1e6 * aoMedian / double(r.result.samples) : 0.0},
           {"repeats", repeats},
-          {"timings", {{"prepare", TimingJson(r.times.prepare)},
-                       {"ao", TimingJson(r.times.ao)},
-                       {"upsample", TimingJson(r.times.upsample)},
-                       {"blur", TimingJson(r.times.blur)},
-                       {"total", TimingJson(r.times.total)}}}};
+          {"timings",
+           {{"prepare", TimingJson(r.times.prepare)},
+            {"ao", TimingJson(r.times.ao)},
+            {"upsample", TimingJson(r.times.upsample)},
+            {"blur", TimingJson(r.times.blur)},
+            {"total", TimingJson(r.times.total)}}}};
 }
 
 double RmsStderrOnGeometry(const AoImage& ref, const GBuffer& g) {
@@ -151,8 +152,9 @@ double RmsStderrOnGeometry(const AoImage& ref, const GBuffer& g) {
 std::vector<int> Ladder(const HbaoSettings& s) {
   const bool sao = s.method == SsaoMethod::kSao;
   const bool gtao = s.method == SsaoMethod::kGtao || s.method == SsaoMethod::kGtaoBitmask;
-  std::vector<int> ladder = sao ? std::vector<int>{4, 8, 16, 32, 64} : gtao ? std::vector<int>{1, 2, 3, 4, 8}
-                                                                            : std::vector<int>{2, 4, 6, 8, 16};
+  std::vector<int> ladder = sao    ? std::vector<int>{4, 8, 16, 32, 64}
+                            : gtao ? std::vector<int>{1, 2, 3, 4, 8}
+                                   : std::vector<int>{2, 4, 6, 8, 16};
   const int own = sao ? s.sao.samples : s.directions;
   if (std::find(ladder.begin(), ladder.end(), own) == ladder.end()) ladder.push_back(own);
   std::sort(ladder.begin(), ladder.end());
@@ -217,9 +219,8 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
   const double tLoad = NowMs();
   const RayScene rays(scene.scene, m.effects, ViewFrameCentre(scene.scene, scene.camera));
   EffectsUsed effects = rays.Effects();
-  const bool shading = std::any_of(refs.begin(), refs.end(), [](const RefRun& r) {
-    return r.definition.normals == NormalSource::kShading;
-  });
+  const bool shading = std::any_of(refs.begin(), refs.end(),
+                                   [](const RefRun& r) { return r.definition.normals == NormalSource::kShading; });
   effects.shadingNormals = shading;
   const double tBvh = NowMs();
   PrimaryHits hits;
@@ -258,8 +259,8 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
   nlohmann::json refRecords = nlohmann::json::array();
   for (RefRun& r : refs) {
     // At most this many rounds a pixel: the cap's, twice when adaptive (pilot, then as many fresh samples).
-    const std::int64_t rounds = (r.settings.spp + r.settings.batchSpp - 1) / r.settings.batchSpp *
-                                (r.settings.stderrTarget > 0.0 ? 2 : 1);
+    const std::int64_t rounds =
+        (r.settings.spp + r.settings.batchSpp - 1) / r.settings.batchSpp * (r.settings.stderrTarget > 0.0 ? 2 : 1);
     const double ts = NowMs();
     {
       Progress progress(fmt::format("reference ({})", r.name), lit * rounds);
@@ -272,11 +273,12 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
     const ReferenceStats& st = r.result.stats;
     refRecords.push_back({{"definition", DefinitionJson(r.name, r.definition)},
                           {"file", "reference_" + r.name + ".exr"},
-                          {"settings", {{"spp", r.settings.spp},
-                                        {"stderr_target", r.settings.stderrTarget},
-                                        {"time_budget_s", r.settings.timeBudgetS},
-                                        {"seed", r.settings.seed},
-                                        {"replicates", r.settings.replicates}}},
+                          {"settings",
+                           {{"spp", r.settings.spp},
+                            {"stderr_target", r.settings.stderrTarget},
+                            {"time_budget_s", r.settings.timeBudgetS},
+                            {"seed", r.settings.seed},
+                            {"replicates", r.settings.replicates}}},
                           {"rays_traced", st.raysTraced},
                           {"rays_per_second", st.raysPerSecond},
                           {"mean_spp", st.meanSpp},
@@ -305,10 +307,11 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
   std::vector<Pair> pairs;
   for (const MethodRun& r : methods) {
     for (const RefRun& ref : refs)
-      pairs.push_back({r.key + "-vs-reference_" + ref.name, r.key, "reference_" + ref.name, &r.image, &ref.result.image});
+      pairs.push_back(
+          {r.key + "-vs-reference_" + ref.name, r.key, "reference_" + ref.name, &r.image, &ref.result.image});
     if (pairs.size() == refs.size())  // the definition error, after the first method's comparisons
-      pairs.push_back({"reference_cosine-vs-reference_hbao", "reference_cosine", "reference_hbao", &refs[1].result.image,
-                       &refs[0].result.image});
+      pairs.push_back({"reference_cosine-vs-reference_hbao", "reference_cosine", "reference_hbao",
+                       &refs[1].result.image, &refs[0].result.image});
   }
   const std::string sceneName = !m.path.empty() && m.path.rfind("builtin:", 0) != 0
                                     ? fs::path(m.path).stem().string()
@@ -366,8 +369,10 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
       const report::Budget budget = report::ComputeBudget(bi, gbuffer, cs.regions);
       nlohmann::json levels = nlohmann::json::array();
       for (const ConvergenceLevel& l : br.levels) {
-        if (r.method == SsaoMethod::kSao) levels.push_back({{"samples", l.directions}, {"rms_change", l.rmsChange}});
-        else levels.push_back({{"directions", l.directions}, {"steps", l.steps}, {"rms_change", l.rmsChange}});
+        if (r.method == SsaoMethod::kSao)
+          levels.push_back({{"samples", l.directions}, {"rms_change", l.rmsChange}});
+        else
+          levels.push_back({{"directions", l.directions}, {"steps", l.steps}, {"rms_change", l.rmsChange}});
       }
       const std::string layerFile = "budget_reference_layer" + (def == "hbao" ? std::string() : "_" + def) + ".exr";
       const std::string guardFile = "budget_reference_guard" + (def == "hbao" ? std::string() : "_" + def) + ".exr";
@@ -384,7 +389,8 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
         HbaoSettings xs = r.settings;
         xs.blurRadius = 0;
         xs.resolution = HbaoResolution::kFull;
-        if (r.settings.resolution == HbaoResolution::kHalf) xs.maxRadiusPx = std::min(4096.0, 2.0 * r.settings.maxRadiusPx);
+        if (r.settings.resolution == HbaoResolution::kHalf)
+          xs.maxRadiusPx = std::min(4096.0, 2.0 * r.settings.maxRadiusPx);
         HbaoSettings inf = xs;
         inf.gtao.thicknessWorld = std::numeric_limits<double>::infinity();
         const Plane xInf = RunHbao(gbuffer, inf).accessibility;
@@ -419,8 +425,8 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
                                      {"removed_fraction", thickRms > 0 ? 1.0 - left / thickRms : 0.0}});
         }
       }
-      nlohmann::json converged = {{"levels", levels}, {"tolerance", br.tolerance},
-                                  {"within_tolerance", br.convergedWithinTolerance}};
+      nlohmann::json converged = {
+          {"levels", levels}, {"tolerance", br.tolerance}, {"within_tolerance", br.convergedWithinTolerance}};
       if (r.method == SsaoMethod::kSao) {
         converged["samples"] = br.convergedSettings.sao.samples;
       } else {
@@ -432,17 +438,20 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
           {"definition", def},
           {"guard_band_px", br.guardBandPx},
           {"converged", converged},
-          {"references", {{"spp", br.layerSettings.spp},
-                          {"stderr_target", br.layerSettings.stderrTarget},
-                          {"layer", {{"file", layerFile},
-                                     {"rays_traced", br.layer.stats.raysTraced},
-                                     {"mean_stderr", br.layer.stats.meanStderr}}},
-                          {"guard", {{"file", guardFile},
-                                     {"traced_pixels", br.guardTracedPixels},
-                                     {"rays_traced", br.guard.stats.raysTraced},
-                                     {"mean_stderr", br.guard.stats.meanStderr}}}}},
-          {"timings_ms", {{"layer_reference", br.layerMs}, {"guard_reference", br.guardMs},
-                          {"hbao_variants", NowMs() - tv}}}};
+          {"references",
+           {{"spp", br.layerSettings.spp},
+            {"stderr_target", br.layerSettings.stderrTarget},
+            {"layer",
+             {{"file", layerFile},
+              {"rays_traced", br.layer.stats.raysTraced},
+              {"mean_stderr", br.layer.stats.meanStderr}}},
+            {"guard",
+             {{"file", guardFile},
+              {"traced_pixels", br.guardTracedPixels},
+              {"rays_traced", br.guard.stats.raysTraced},
+              {"mean_stderr", br.guard.stats.meanStderr}}}}},
+          {"timings_ms",
+           {{"layer_reference", br.layerMs}, {"guard_reference", br.guardMs}, {"hbao_variants", NowMs() - tv}}}};
       if (!thicknessLadder.empty()) extra["thickness_ladder"] = thicknessLadder;
       // The first method's budget in budget/, the others in budget/<method>/.
       const fs::path bdir = k == 0 ? tmp / report::kBudgetDir : tmp / report::kBudgetDir / r.key;
@@ -461,7 +470,8 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
       const std::string conv = r.method == SsaoMethod::kSao
                                    ? fmt::format("{} samples", br.convergedSettings.sao.samples)
                                    : fmt::format("{}x{}", br.convergedSettings.directions, br.convergedSettings.steps);
-      summary.push_back(line + fmt::format("  (RMS vs {}; guard band {} px, converged at {})", def, br.guardBandPx, conv));
+      summary.push_back(line +
+                        fmt::format("  (RMS vs {}; guard band {} px, converged at {})", def, br.guardBandPx, conv));
     }
     budgetMs = NowMs() - tb;
     if (methods.size() > 1) rec["budgets"] = budgets;
@@ -484,8 +494,10 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
       const HbaoSettings& hs = mr.settings;
       for (int v : Ladder(hs)) {
         HbaoSettings ls = hs;
-        if (hs.method == SsaoMethod::kSao) ls.sao.samples = v;
-        else ls.directions = v;
+        if (hs.method == SsaoMethod::kSao)
+          ls.sao.samples = v;
+        else
+          ls.directions = v;
         HbaoTimingSeries lt;
         const HbaoResult lr = RunHbaoTimed(gbuffer, ls, 1, o.repeats, lt);
         AoImage li;

@@ -1,12 +1,12 @@
 // Manifest -> settings resolution shared by the commands (see settings.h).
 #include "settings.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
@@ -76,7 +76,9 @@ std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* opt
 HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, double sceneDefaultRadius) {
   HbaoSettings s = HbaoSettingsFromManifest(m, sceneDefaultRadius);
   if (method == SsaoMethod::kHbao) return s;
-  const MethodSpec& spec = method == SsaoMethod::kGtao ? m.gtao : method == SsaoMethod::kGtaoBitmask ? m.gtaoBitmask : m.sao;
+  const MethodSpec& spec = method == SsaoMethod::kGtao          ? m.gtao
+                           : method == SsaoMethod::kGtaoBitmask ? m.gtaoBitmask
+                                                                : m.sao;
   const HbaoSpec& h = spec.common;
   s.method = method;
   s.angleBiasRad = 0.0;
@@ -107,10 +109,14 @@ const char* MatchedDefinition(SsaoMethod method) {
 
 const char* MethodDisplayName(SsaoMethod method) {
   switch (method) {
-    case SsaoMethod::kHbao: return "HBAO";
-    case SsaoMethod::kGtao: return "GTAO";
-    case SsaoMethod::kGtaoBitmask: return "GTAO bitmask";
-    case SsaoMethod::kSao: return "SAO";
+    case SsaoMethod::kHbao:
+      return "HBAO";
+    case SsaoMethod::kGtao:
+      return "GTAO";
+    case SsaoMethod::kGtaoBitmask:
+      return "GTAO bitmask";
+    case SsaoMethod::kSao:
+      return "SAO";
   }
   return "?";
 }
@@ -203,20 +209,20 @@ nlohmann::json DefinitionJson(const std::string& name, const AoDefinition& d) {
 
 nlohmann::json HbaoSettingsJson(const HbaoSettings& s) {
   nlohmann::json j = {{"directions", s.directions},
-          {"steps", s.steps},
-          {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
-          {"max_radius_px", s.maxRadiusPx},
-          {"angle_bias_deg", s.angleBiasRad / kDeg},
-          {"falloff", s.falloff.Name()},
-          {"resolution", Name(s.resolution)},
-          {"blur_radius", s.blurRadius},
-          {"blur_sharpness", s.blurSharpness},
-          {"normals", Name(s.normals)},
-          {"tangent", Name(s.tangent)},
-          {"pattern", s.patternSize == 0 ? std::string("none") : fmt::format("{0}x{0}", s.patternSize)},
-          {"pattern_seed", s.patternSeed},
-          {"offscreen", Name(s.offscreen)},
-          {"implementation", s.implementation == HbaoImplementation::kSimd ? "simd" : "scalar-twin"}};
+                      {"steps", s.steps},
+                      {"radius", std::isfinite(s.radiusWorld) ? nlohmann::json(s.radiusWorld) : nlohmann::json("inf")},
+                      {"max_radius_px", s.maxRadiusPx},
+                      {"angle_bias_deg", s.angleBiasRad / kDeg},
+                      {"falloff", s.falloff.Name()},
+                      {"resolution", Name(s.resolution)},
+                      {"blur_radius", s.blurRadius},
+                      {"blur_sharpness", s.blurSharpness},
+                      {"normals", Name(s.normals)},
+                      {"tangent", Name(s.tangent)},
+                      {"pattern", s.patternSize == 0 ? std::string("none") : fmt::format("{0}x{0}", s.patternSize)},
+                      {"pattern_seed", s.patternSeed},
+                      {"offscreen", Name(s.offscreen)},
+                      {"implementation", s.implementation == HbaoImplementation::kSimd ? "simd" : "scalar-twin"}};
   j["method"] = Name(s.method);
   if (s.method == SsaoMethod::kGtaoBitmask) {
     const double t = s.EffectiveThickness();

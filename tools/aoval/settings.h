@@ -4,10 +4,9 @@
 // section < its "hbao"/"reference" section < command-line options (applied by each command).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "ao/core/ao_definition.h"
 #include "ao/core/manifest.h"

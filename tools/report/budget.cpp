@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <filesystem>
 
 #include "ao/core/error.h"
@@ -18,12 +17,13 @@ namespace ao::report {
 const std::vector<BudgetComponentInfo>& BudgetComponents() {
   // Okabe-Ito colours: distinguishable with the common colour-vision deficiencies.
   static const std::vector<BudgetComponentInfo> kComponents = {
-      {"thickness", "thickness", "R_guard - R_scene", "hidden geometry behind the depth layer; thin objects taken as infinitely deep",
+      {"thickness", "thickness", "R_guard - R_scene",
+       "hidden geometry behind the depth layer; thin objects taken as infinitely deep",
        "depth peeling, a second layer, a thickness heuristic", "#0072B2"},
       {"off_screen", "off-screen", "R_layer - R_guard", "occluders outside the frame", "a guard band", "#E69F00"},
       {"model", "horizon model", "X_conv - R_layer",
-       "the method's integration: per-slice bias, tangent, falloff on the horizon, texel snapping", "a better estimator",
-       "#009E73"},
+       "the method's integration: per-slice bias, tangent, falloff on the horizon, texel snapping",
+       "a better estimator", "#009E73"},
       {"sampling", "sampling", "X_raw - X_conv", "finite directions and steps, the jitter pattern",
        "more samples, temporal accumulation", "#CC79A7"},
       {"resolution", "resolution", "X_res - X_raw", "half resolution and joint bilateral upsampling", "full resolution",
@@ -37,7 +37,8 @@ namespace {
 void CheckPlane(const Plane* p, const char* what, int w, int h) {
   if (p == nullptr) throw Error(fmt::format("error budget: the {} image is missing", what));
   if (p->width != w || p->height != h)
-    throw Error(fmt::format("error budget: the {} image is {}x{}, the G-buffer {}x{}", what, p->width, p->height, w, h));
+    throw Error(
+        fmt::format("error budget: the {} image is {}x{}, the G-buffer {}x{}", what, p->width, p->height, w, h));
   for (float v : p->data)
     if (!std::isfinite(v)) throw Error(fmt::format("error budget: the {} image holds a non-finite value", what));
 }
@@ -75,8 +76,13 @@ Budget ComputeBudget(const BudgetInputs& in, const GBuffer& gbuffer, const Regio
   b.valid = Mask(w, h, 0);
   // The chain R_scene -> R_guard -> R_layer -> X_conv -> X_raw -> X_res -> X: each component is the
   // step between two neighbours, so the six telescope to X - R_scene.
-  const Plane* chain[7] = {&in.sceneRef->accessibility, &in.guardRef->accessibility, &in.layerRef->accessibility,
-                           in.converged, in.raw, in.resolution, in.final};
+  const Plane* chain[7] = {&in.sceneRef->accessibility,
+                           &in.guardRef->accessibility,
+                           &in.layerRef->accessibility,
+                           in.converged,
+                           in.raw,
+                           in.resolution,
+                           in.final};
   const Plane* chainSe[7] = {&seScene, &seGuard, &seLayer, nullptr, nullptr, nullptr, nullptr};
   for (std::size_t i = 0; i < b.total.data.size(); ++i) {
     if (gbuffer.id.data[i] < 0) continue;
@@ -96,7 +102,8 @@ Budget ComputeBudget(const BudgetInputs& in, const GBuffer& gbuffer, const Regio
     b.definition = Plane(w, h, 0.0f);
     for (std::size_t i = 0; i < b.total.data.size(); ++i) {
       if (!b.valid.data[i]) continue;
-      b.definition.data[i] = float(double(in.sceneRef->accessibility.data[i]) - double(in.cosineRef->accessibility.data[i]));
+      b.definition.data[i] =
+          float(double(in.sceneRef->accessibility.data[i]) - double(in.cosineRef->accessibility.data[i]));
       seCosine.data[i] = float(std::sqrt(Sq(seCosine.data[i]) + Sq(seScene.data[i])));
     }
   }
@@ -253,13 +260,15 @@ std::string BudgetBarsSvg(const nlohmann::json& budget) {
       "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"budget\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" "
       "font-family=\"sans-serif\" font-size=\"13\" role=\"img\" aria-label=\"error budget per region\">\n",
       width, height, width, height);
-  s += fmt::format("<text x=\"{}\" y=\"18\" font-size=\"15\" font-weight=\"bold\">Error budget: mean square of each "
-                   "component per region</text>\n",
-                   left);
-  s += fmt::format("<text x=\"{}\" y=\"36\" font-size=\"11\" fill=\"#555\">segments: components' mean squares "
-                   "(they overlap and may cancel, so the bar need not equal the total); black tick: the total's "
-                   "MSE</text>\n",
-                   left);
+  s += fmt::format(
+      "<text x=\"{}\" y=\"18\" font-size=\"15\" font-weight=\"bold\">Error budget: mean square of each "
+      "component per region</text>\n",
+      left);
+  s += fmt::format(
+      "<text x=\"{}\" y=\"36\" font-size=\"11\" fill=\"#555\">segments: components' mean squares "
+      "(they overlap and may cancel, so the bar need not equal the total); black tick: the total's "
+      "MSE</text>\n",
+      left);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     const int y = top + int(i) * rowH;
@@ -278,17 +287,19 @@ std::string BudgetBarsSvg(const nlohmann::json& budget) {
       x += wpx;
     }
     const double tx = left + barW * r.totalMse / scale;
-    s += fmt::format("<line x1=\"{:.2f}\" y1=\"{}\" x2=\"{:.2f}\" y2=\"{}\" stroke=\"#000\" stroke-width=\"2.5\">"
-                     "<title>total ({}): RMSE {:.4f}</title></line>\n",
-                     tx, y + 1, tx, y + rowH - 1, r.name, r.totalRmse);
+    s += fmt::format(
+        "<line x1=\"{:.2f}\" y1=\"{}\" x2=\"{:.2f}\" y2=\"{}\" stroke=\"#000\" stroke-width=\"2.5\">"
+        "<title>total ({}): RMSE {:.4f}</title></line>\n",
+        tx, y + 1, tx, y + rowH - 1, r.name, r.totalRmse);
     s += fmt::format("<text x=\"{}\" y=\"{}\">RMSE {:.4f}</text>\n", left + barW + 10, y + 18, r.totalRmse);
   }
   const int ly = top + int(rows.size()) * rowH + 18;
   int lx = left;
   for (const BudgetComponentInfo& c : BudgetComponents()) {
-    s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"14\" height=\"14\" fill=\"{}\"/><text x=\"{}\" y=\"{}\"><title>{}: "
-                     "{}</title>{}</text>\n",
-                     lx, ly - 11, c.colour, lx + 19, ly + 1, c.formula, XmlEscape(c.what), c.name);
+    s += fmt::format(
+        "<rect x=\"{}\" y=\"{}\" width=\"14\" height=\"14\" fill=\"{}\"/><text x=\"{}\" y=\"{}\"><title>{}: "
+        "{}</title>{}</text>\n",
+        lx, ly - 11, c.colour, lx + 19, ly + 1, c.formula, XmlEscape(c.what), c.name);
     lx += 19 + int(7.5 * double(std::string(c.name).size())) + 22;
   }
   return s + "</svg>\n";

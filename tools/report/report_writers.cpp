@@ -196,7 +196,8 @@ LoadedResults LoadResults(const std::string& dir) {
   if (!r.budgets.empty()) {
     r.budget = r.budgets.front();
     std::vector<std::string> sub;
-    for (auto it = fs::directory_iterator(fs::path(dir) / kBudgetDir, ec); it != fs::directory_iterator(); it.increment(ec)) {
+    for (auto it = fs::directory_iterator(fs::path(dir) / kBudgetDir, ec); it != fs::directory_iterator();
+         it.increment(ec)) {
       if (ec) break;
       if (it->is_directory()) sub.push_back(it->path().filename().string());
     }
@@ -263,26 +264,28 @@ std::string LevelText(const nlohmann::json& l) {
 std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool first) {
   const std::string method = Str(b, "method");
   const std::string def = Str(b, "definition").empty() ? std::string("hbao") : Str(b, "definition");
-  std::string h = fmt::format(
-      "<section id=\"{}\">\n<h2>Error budget{}: why {} differs from the ray-traced truth ({})</h2>\n",
-      first ? std::string("budget") : "budget-" + XmlEscape(method),
-      r.budgets.size() > 1 ? " of " + XmlEscape(MethodKeyLabel(method)) : std::string(),
-      r.budgets.size() > 1 ? XmlEscape(MethodKeyLabel(method)) : std::string("the method"), XmlEscape(def));
+  std::string h =
+      fmt::format("<section id=\"{}\">\n<h2>Error budget{}: why {} differs from the ray-traced truth ({})</h2>\n",
+                  first ? std::string("budget") : "budget-" + XmlEscape(method),
+                  r.budgets.size() > 1 ? " of " + XmlEscape(MethodKeyLabel(method)) : std::string(),
+                  r.budgets.size() > 1 ? XmlEscape(MethodKeyLabel(method)) : std::string("the method"), XmlEscape(def));
   const nlohmann::json conv = b.contains("converged") ? b["converged"] : nlohmann::json::object();
   // How far X_conv is from converged: the last doubling's change, against the tolerance.
-  std::string convText = conv.contains("samples") ? fmt::format("converged sampling {}", LevelText(conv))
-                                                  : fmt::format("converged sampling {} directions&#215;steps", LevelText(conv));
+  std::string convText = conv.contains("samples")
+                             ? fmt::format("converged sampling {}", LevelText(conv))
+                             : fmt::format("converged sampling {} directions&#215;steps", LevelText(conv));
   if (conv.contains("levels") && conv["levels"].is_array() && conv["levels"].size() >= 2) {
     const nlohmann::json& last = conv["levels"].back();
     const nlohmann::json& prev = conv["levels"][conv["levels"].size() - 2];
-    convText += fmt::format(": doubling {} to {} changed the image by {:.3g} RMS, {} the tolerance "
-                            "{:.3g}{}",
-                            LevelText(prev), LevelText(last), Num(last, "rms_change"),
-                            conv.value("within_tolerance", false) ? "below" : "above", Num(conv, "tolerance"),
-                            conv.value("within_tolerance", false)
-                                ? ""
-                                : " (the caps stopped it: the sampling and model terms share an uncertainty of "
-                                  "about that change)");
+    convText += fmt::format(
+        ": doubling {} to {} changed the image by {:.3g} RMS, {} the tolerance "
+        "{:.3g}{}",
+        LevelText(prev), LevelText(last), Num(last, "rms_change"),
+        conv.value("within_tolerance", false) ? "below" : "above", Num(conv, "tolerance"),
+        conv.value("within_tolerance", false)
+            ? ""
+            : " (the caps stopped it: the sampling and model terms share an uncertainty of "
+              "about that change)");
   }
   h += fmt::format(
       "<p class=\"note\">{} &#8722; R_scene splits into six signed images that sum to it exactly (DESIGN.md &#167;8): "
@@ -294,19 +297,21 @@ std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool 
   if (b.contains("thickness_ladder") && b["thickness_ladder"].is_array() && !b["thickness_ladder"].empty()) {
     h += "<p class=\"note\">How much of the thickness term the bitmask removes: at the run's sampling (full "
          "resolution, no blur), the thickness error left at thickness t is thickness + X(t) &#8722; X(&#8734;), over "
-         "all pixels.</p>\n<table class=\"summary thickness\">\n<thead><tr><th>thickness (world units)</th><th>thickness "
+         "all pixels.</p>\n<table class=\"summary thickness\">\n<thead><tr><th>thickness (world "
+         "units)</th><th>thickness "
          "term RMS</th><th>left at t (RMS)</th><th>removed</th></tr></thead>\n<tbody>\n";
     for (const auto& t : b["thickness_ladder"])
-      h += fmt::format("<tr><td>{:.4g}{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.0f}%</td></tr>\n", Num(t, "thickness"),
-                       t.value("run", false) ? " (the run's)" : "", Num(t, "thickness_rms"), Num(t, "left_rms"),
-                       100.0 * Num(t, "removed_fraction"));
+      h += fmt::format("<tr><td>{:.4g}{}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.0f}%</td></tr>\n",
+                       Num(t, "thickness"), t.value("run", false) ? " (the run's)" : "", Num(t, "thickness_rms"),
+                       Num(t, "left_rms"), 100.0 * Num(t, "removed_fraction"));
     h += "</tbody>\n</table>\n";
   }
   // Table: one row per region; per component RMS, bias and RMSE without.
   h += "<table class=\"budget\">\n<thead><tr><th>region</th><th>pixels</th><th>total RMSE</th>";
   for (const BudgetComponentInfo& c : BudgetComponents())
-    h += fmt::format("<th title=\"{} = {}\"><span style=\"color:{}\">&#9632;</span> {}<br>RMS / bias / RMSE without</th>",
-                     XmlEscape(c.what), c.formula, c.colour, c.name);
+    h += fmt::format(
+        "<th title=\"{} = {}\"><span style=\"color:{}\">&#9632;</span> {}<br>RMS / bias / RMSE without</th>",
+        XmlEscape(c.what), c.formula, c.colour, c.name);
   h += "<th title=\"R_scene(hbao) - R_scene(cosine)\">definition<br>RMS / bias</th></tr></thead>\n<tbody>\n";
   if (b.contains("region_order") && b["region_order"].is_array())
     for (const auto& nameJ : b["region_order"]) {
@@ -321,9 +326,10 @@ std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool 
       }
       h += fmt::format("<td>{:.4f}</td>", Num(reg["total"], "rmse"));
       for (const BudgetComponentInfo& c : BudgetComponents()) {
-        const nlohmann::json cj = reg["components"].contains(c.key) ? reg["components"][c.key] : nlohmann::json::object();
-        h += fmt::format("<td title=\"bias SE &#8804; {:.2g}\">{:.4f} / {:+.4f} / {:.4f}</td>", Num(cj, "bias_se_bound"),
-                         Num(cj, "rmse"), Num(cj, "bias"), Num(cj, "rmse_without"));
+        const nlohmann::json cj =
+            reg["components"].contains(c.key) ? reg["components"][c.key] : nlohmann::json::object();
+        h += fmt::format("<td title=\"bias SE &#8804; {:.2g}\">{:.4f} / {:+.4f} / {:.4f}</td>",
+                         Num(cj, "bias_se_bound"), Num(cj, "rmse"), Num(cj, "bias"), Num(cj, "rmse_without"));
       }
       if (reg.contains("definition"))
         h += fmt::format("<td>{:.4f} / {:+.4f}</td>", Num(reg["definition"], "rmse"), Num(reg["definition"], "bias"));
@@ -337,7 +343,8 @@ std::string BudgetSection(const LoadedResults& r, const nlohmann::json& b, bool 
   const double ss = Num(b, "signed_scale");
   h += "<div class=\"grid budget-images\">\n";
   std::vector<std::pair<std::string, std::string>> shown;
-  for (const BudgetComponentInfo& c : BudgetComponents()) shown.emplace_back(c.key, std::string(c.name) + " = " + c.formula);
+  for (const BudgetComponentInfo& c : BudgetComponents())
+    shown.emplace_back(c.key, std::string(c.name) + " = " + c.formula);
   shown.emplace_back("definition", "definition = R_scene(hbao) &#8722; R_scene(cosine)");
   for (const auto& [key, caption] : shown) {
     const std::string uri = PngUri((fs::path(r.dir) / Str(b, "folder")).string(), images, key.c_str());
@@ -367,9 +374,10 @@ std::string MethodsSection(const LoadedResults& r) {
     const std::string key = keyJ.get<std::string>();
     const nlohmann::json& m = ms[key];
     const nlohmann::json st = m.contains("settings") ? m["settings"] : nlohmann::json::object();
-    const std::string sampling = st.contains("samples") ? fmt::format("{} samples", int(Num(st, "samples")))
-                                                        : fmt::format("{}&#215;{}{}", int(Num(st, "directions")),
-                                                                      int(Num(st, "steps")), key == "hbao" ? "" : " slices");
+    const std::string sampling = st.contains("samples")
+                                     ? fmt::format("{} samples", int(Num(st, "samples")))
+                                     : fmt::format("{}&#215;{}{}", int(Num(st, "directions")), int(Num(st, "steps")),
+                                                   key == "hbao" ? "" : " slices");
     auto rmse = [&](const char* def) {
       const std::string label = key + "-vs-reference_" + def;
       return comps.contains(label) ? fmt::format("{:.4f}", Num(comps[label], "rmse")) : std::string("&#8212;");
@@ -380,16 +388,19 @@ std::string MethodsSection(const LoadedResults& r) {
       const nlohmann::json& all = b["regions"]["all"];
       double best = -1.0;
       for (const BudgetComponentInfo& c : BudgetComponents())
-        if (all.contains("components") && all["components"].contains(c.key) && Num(all["components"][c.key], "rmse") > best) {
+        if (all.contains("components") && all["components"].contains(c.key) &&
+            Num(all["components"][c.key], "rmse") > best) {
           best = Num(all["components"][c.key], "rmse");
           largest = fmt::format("{} {:.4f}", c.name, best);
         }
     }
     const nlohmann::json t = m.contains("timings") ? m["timings"] : nlohmann::json::object();
-    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                     XmlEscape(MethodLabel(key)), XmlEscape(Str(m, "matched_definition")), sampling,
-                     t.contains("total") ? Num(t["total"], "median_ms") : 0.0, t.contains("ao") ? Num(t["ao"], "median_ms") : 0.0,
-                     Num(m, "ns_per_sample"), rmse("hbao"), rmse("cosine"), XmlEscape(largest));
+    h += fmt::format(
+        "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td><td>{}</"
+        "td><td>{}</td></tr>\n",
+        XmlEscape(MethodLabel(key)), XmlEscape(Str(m, "matched_definition")), sampling,
+        t.contains("total") ? Num(t["total"], "median_ms") : 0.0, t.contains("ao") ? Num(t["ao"], "median_ms") : 0.0,
+        Num(m, "ns_per_sample"), rmse("hbao"), rmse("cosine"), XmlEscape(largest));
   }
   h += "</tbody>\n</table>\n<p class=\"note\">\"approximates\": the reference definition the method is an estimate "
        "of, against which its budget is computed (SAO, an estimator rather than an integral of either, is budgeted "
@@ -410,10 +421,11 @@ std::string SweepSection(const LoadedResults& r) {
         "to the truth (time includes its BVH and primary rays).</p>\n",
         XmlEscape(Str(r.sweep, "definition").empty() ? std::string("hbao") : Str(r.sweep, "definition")));
   else
-    h += "<p class=\"note\">Log-log. Each method (HBAO, GTAO, its bitmask, SAO): one line per step count (and "
-         "thickness, resolution, blur), one point per direction (slice, sample) count. Reference: its samples-per-pixel "
-         "ladder; the dashed horizontal line is the converged reference's own "
-         "noise (RMS standard error), below which no error can be resolved.</p>\n";
+    h +=
+        "<p class=\"note\">Log-log. Each method (HBAO, GTAO, its bitmask, SAO): one line per step count (and "
+        "thickness, resolution, blur), one point per direction (slice, sample) count. Reference: its samples-per-pixel "
+        "ladder; the dashed horizontal line is the converged reference's own "
+        "noise (RMS standard error), below which no error can be resolved.</p>\n";
   if (r.sweep.contains("equal_time") && r.sweep["equal_time"].is_array() && !r.sweep["equal_time"].empty()) {
     h += "<p><b>Equal time</b></p>\n<ul class=\"equal-time\">\n";
     for (const auto& e : r.sweep["equal_time"])
@@ -564,14 +576,16 @@ std::string MarkdownSummary(const LoadedResults& r) {
     if (reg) md += "\n";
   }
   for (const nlohmann::json& b : r.budgets)
-    md += fmt::format("### Error budget{} (RMS of each component, and the total's RMSE without it)\n\n",
-                      r.budgets.size() > 1 ? " of " + MethodKeyLabel(Str(b, "method")) + " vs " + Str(b, "definition") : "") +
+    md += fmt::format(
+              "### Error budget{} (RMS of each component, and the total's RMSE without it)\n\n",
+              r.budgets.size() > 1 ? " of " + MethodKeyLabel(Str(b, "method")) + " vs " + Str(b, "definition") : "") +
           BudgetMarkdown(b) + "\n";
   if (r.sweep.is_object() && r.sweep.contains("equal_time") && r.sweep["equal_time"].is_array() &&
       !r.sweep["equal_time"].empty()) {
     md += "### Equal time\n\n";
     for (const auto& e : r.sweep["equal_time"])
-      if (e.is_object() && e.contains("text") && e["text"].is_string()) md += "- " + e["text"].get<std::string>() + "\n";
+      if (e.is_object() && e.contains("text") && e["text"].is_string())
+        md += "- " + e["text"].get<std::string>() + "\n";
     md += "\n";
   }
   for (const LoadedComparison& c : r.comparisons) {

@@ -428,12 +428,15 @@ PlotSpec SweepPlot(const nlohmann::json& sweep) {
   // ordered by directions (SAO: by samples; it has no steps).
   using Key = std::tuple<int, std::string, int, double, std::string, bool>;
   std::map<Key, std::vector<const nlohmann::json*>> groups;
-  auto methodRank = [](const std::string& m) { return m == "hbao" ? 0 : m == "gtao" ? 1 : m == "gtao-bitmask" ? 2 : 3; };
+  auto methodRank = [](const std::string& m) {
+    return m == "hbao" ? 0 : m == "gtao" ? 1 : m == "gtao-bitmask" ? 2 : 3;
+  };
   if (sweep.contains("hbao") && sweep["hbao"].is_array()) {
     for (const nlohmann::json& pt : sweep["hbao"]) {
       if (!pt.is_object()) continue;
       const std::string method = pt.value("method", std::string("hbao"));
-      const double thick = pt.contains("thickness") ? (pt["thickness"].is_number() ? num(pt, "thickness") : INFINITY) : 0.0;
+      const double thick =
+          pt.contains("thickness") ? (pt["thickness"].is_number() ? num(pt, "thickness") : INFINITY) : 0.0;
       groups[{methodRank(method), method, method == "sao" ? 0 : int(num(pt, "steps")), thick,
               pt.value("resolution", std::string("full")), pt.value("blur", false)}]
           .push_back(&pt);
@@ -448,8 +451,9 @@ PlotSpec SweepPlot(const nlohmann::json& sweep) {
     PlotSeries s;
     const std::string tail = fmt::format("{}{}", std::get<4>(key), std::get<5>(key) ? ", blur" : "");
     const double thick = std::get<3>(key);
-    const std::string thickText =
-        method == "gtao-bitmask" && thick != 0.0 ? (std::isfinite(thick) ? fmt::format(" t={:g}", thick) : " t=inf") : "";
+    const std::string thickText = method == "gtao-bitmask" && thick != 0.0
+                                      ? (std::isfinite(thick) ? fmt::format(" t={:g}", thick) : " t=inf")
+                                      : "";
     s.name = sao ? fmt::format("SAO, {}", tail)
                  : fmt::format("{} {} steps{}, {}", MethodLabel(method), std::get<2>(key), thickText, tail);
     for (const nlohmann::json* pt : pts) {

@@ -156,17 +156,19 @@ std::string MethodLabel(const std::string& method) {
 
 std::string SweepPointName(const nlohmann::json& p) {
   const std::string method = p.value("method", std::string("hbao"));
-  const std::string tail = fmt::format("{}{}", p.value("resolution", std::string("full")), p.value("blur", false) ? " blur" : "");
+  const std::string tail =
+      fmt::format("{}{}", p.value("resolution", std::string("full")), p.value("blur", false) ? " blur" : "");
   if (method == "sao") return fmt::format("SAO {} samples {}", int(Num(p, "samples")), tail);
   std::string thick;
   if (method == "gtao-bitmask" && p.contains("thickness"))
     thick = p["thickness"].is_number() && Num(p, "thickness") > 0 ? fmt::format(" thickness {:g}", Num(p, "thickness"))
-            : p["thickness"].is_string()                         ? " thickness inf"
-                                                                 : "";
+            : p["thickness"].is_string()                          ? " thickness inf"
+                                                                  : "";
   if (method != "hbao")  // GTAO's directions are slices, each searched both ways
     return fmt::format("{} {} slices x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")),
                        thick, tail);
-  return fmt::format("{} {}d x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")), thick, tail);
+  return fmt::format("{} {}d x {}s{} {}", MethodLabel(method), int(Num(p, "directions")), int(Num(p, "steps")), thick,
+                     tail);
 }
 
 // The metric as the sentences name it.
@@ -206,7 +208,8 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
   for (double v : c.thickness)
     if (!(v > 0)) throw Error(fmt::format("{}: hbao.thickness: {} is not > 0", path, v));
   if (!c.thickness.empty() && std::find(c.methods.begin(), c.methods.end(), "gtao-bitmask") == c.methods.end())
-    throw Error(fmt::format("{}: hbao.thickness: only method gtao-bitmask has a thickness; add it to hbao.method", path));
+    throw Error(
+        fmt::format("{}: hbao.thickness: only method gtao-bitmask has a thickness; add it to hbao.method", path));
   c.directions = List<int>(h, "directions", path, "hbao", c.directions);
   c.steps = List<int>(h, "steps", path, "hbao", c.steps);
   c.hbaoResolution = List<std::string>(h, "resolution", path, "hbao", c.hbaoResolution);
@@ -227,9 +230,10 @@ SweepConfig ParseSweepConfig(const nlohmann::json& j, const std::string& path) {
     if (!(v >= 0 && v < 90)) throw Error(fmt::format("{}: hbao.angle_bias_deg: {} is outside [0, 90)", path, v));
   if (std::any_of(c.methods.begin(), c.methods.end(), [](const std::string& v) { return v != "hbao"; }) &&
       std::find(c.angleBiasDeg.begin(), c.angleBiasDeg.end(), 0.0) == c.angleBiasDeg.end())
-    throw Error(fmt::format("{}: hbao.angle_bias_deg: only HBAO has an angle bias and the other methods run at its 0 "
-                            "entry; add 0 to the list",
-                            path));
+    throw Error(
+        fmt::format("{}: hbao.angle_bias_deg: only HBAO has an angle bias and the other methods run at its 0 "
+                    "entry; add 0 to the list",
+                    path));
   const nlohmann::json r = j.contains("reference") ? j["reference"] : nlohmann::json::object();
   OnlyKeys(r, {"spp", "converged_spp", "seed"}, path, "reference");
   c.spp = List<std::int64_t>(r, "spp", path, "reference", c.spp);
@@ -339,8 +343,10 @@ nlohmann::json PointJson(const SweepPoint& p) {
       j["steps"] = p.steps;
     }
     if (p.method == "gtao-bitmask") {
-      if (std::isfinite(p.thickness)) j["thickness"] = p.thickness;
-      else j["thickness"] = "inf";
+      if (std::isfinite(p.thickness))
+        j["thickness"] = p.thickness;
+      else
+        j["thickness"] = "inf";
     }
     j["resolution"] = p.resolution;
     j["blur"] = p.blur;
@@ -447,11 +453,12 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
   }
   if (methodsSeen.size() > 1 && !hbao.empty()) {
     const nlohmann::json& anchor = hbao.front();  // the first truth's group
-    double slowestFirst = 0.0, slowest = 0.0;  // the time by which every method has a point
+    double slowestFirst = 0.0, slowest = 0.0;     // the time by which every method has a point
     for (const std::string& mth : methodsSeen) {
       double fastest = INFINITY;
       for (const nlohmann::json& p : hbao)
-        if (sameTruth(p, anchor) && p.value("method", std::string("hbao")) == mth) fastest = std::min(fastest, Num(p, "time_ms"));
+        if (sameTruth(p, anchor) && p.value("method", std::string("hbao")) == mth)
+          fastest = std::min(fastest, Num(p, "time_ms"));
       slowestFirst = std::max(slowestFirst, fastest);
     }
     for (const nlohmann::json& p : hbao)
@@ -482,8 +489,8 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
         const double e = Num(*pick, m.c_str());
         best = std::min(best, e);
         entry["methods"][mth] = {{"index", (*pick)["index"]}, {"error", e}, {"time_ms", Num(*pick, "time_ms")}};
-        text += fmt::format("{} {} reaches {} {:.4f} ({})", firstMethod ? ":" : ",", MethodLabel(mth), MetricWords(m), e,
-                            SweepPointName(*pick));
+        text += fmt::format("{} {} reaches {} {:.4f} ({})", firstMethod ? ":" : ",", MethodLabel(mth), MetricWords(m),
+                            e, SweepPointName(*pick));
         firstMethod = false;
       }
       if (firstMethod) continue;
@@ -494,7 +501,8 @@ nlohmann::json AssembleSweep(const SweepConfig& c, const std::vector<nlohmann::j
                               Num(*ladder.front(), "time_ms"));
           entry["reference_time_ms_at_most"] = Num(*ladder.front(), "time_ms");
         } else if (best < Num(*ladder.back(), m.c_str())) {
-          text += fmt::format("; the ray tracer needs more than {:.3g} ms for the best of them", Num(*ladder.back(), "time_ms"));
+          text += fmt::format("; the ray tracer needs more than {:.3g} ms for the best of them",
+                              Num(*ladder.back(), "time_ms"));
           entry["reference_time_ms_at_least"] = Num(*ladder.back(), "time_ms");
         } else {
           for (std::size_t i = 0; i + 1 < ladder.size(); ++i) {

@@ -61,25 +61,25 @@ struct SaoSettings {
 
 // Every HBAO parameter (DESIGN.md §1). Angles in radians, lengths in world units unless named Px.
 struct HbaoSettings {
-  int directions = 6;      // Nd, [1, 256]; the seed talk's 6; directions are 2*pi/Nd apart
-  int steps = 6;           // Ns per direction, [1, 1024]; the seed talk's 6; a pixel whose projected
-                           // radius is r < Ns pixels takes floor(r) steps of r / floor(r) pixels
-                           // (more would sample texels twice), and none when r < 1 (A = 1)
-  double radiusWorld = 1.0;  // R, (0, inf], world units; samples with |S-P| > R are ignored
+  int directions = 6;         // Nd, [1, 256]; the seed talk's 6; directions are 2*pi/Nd apart
+  int steps = 6;              // Ns per direction, [1, 1024]; the seed talk's 6; a pixel whose projected
+                              // radius is r < Ns pixels takes floor(r) steps of r / floor(r) pixels
+                              // (more would sample texels twice), and none when r < 1 (A = 1)
+  double radiusWorld = 1.0;   // R, (0, inf], world units; samples with |S-P| > R are ignored
   double maxRadiusPx = 64.0;  // [1, 4096], AO-resolution pixels; caps the projected R (cache
                               // footprint, apron size); also capped at the AO image's diagonal
   double angleBiasRad = 0.0;  // beta, [0, pi/2), rad; h0 = t + beta hides low-tessellation creases
-  Falloff falloff{Falloff::Kind::kQuadratic, 1.0};  // W(s); default quadratic (NVIDIA's shader);
-                                                    // ignored (W = 1) when R is infinite
+  Falloff falloff{Falloff::Kind::kQuadratic, 1.0};    // W(s); default quadratic (NVIDIA's shader);
+                                                      // ignored (W = 1) when R is infinite
   HbaoResolution resolution = HbaoResolution::kHalf;  // kHalf: AO on ceil(W/2) x ceil(H/2), the
                                                       // top-left depth sample of each 2x2 block
-  int blurRadius = 7;          // [0, 64] pixels at full resolution; 7 gives the seed's 15x15; 0 = off
-  double blurSharpness = 16.0;  // [0, 1e4], dimensionless; k of both filters' depth weight
-                                // exp(-(k ln(z_q/z_p))^2) ~ exp(-(k dz/z)^2) (RunHbao)
-  HbaoNormals normals = HbaoNormals::kGBuffer;  // normals for kNormal tangents: G-buffer N, or face
-                                                // normals from the depth (cross of dP/du, dP/dv)
+  int blurRadius = 7;                            // [0, 64] pixels at full resolution; 7 gives the seed's 15x15; 0 = off
+  double blurSharpness = 16.0;                   // [0, 1e4], dimensionless; k of both filters' depth weight
+                                                 // exp(-(k ln(z_q/z_p))^2) ~ exp(-(k dz/z)^2) (RunHbao)
+  HbaoNormals normals = HbaoNormals::kGBuffer;   // normals for kNormal tangents: G-buffer N, or face
+                                                 // normals from the depth (cross of dP/du, dP/dv)
   HbaoTangent tangent = HbaoTangent::kGradient;  // T from the depth gradient (the original) or from n
-  int patternSize = 4;    // N of the NxN tiled rotation/jitter pattern, [0, 64]; 0 = none (tests)
+  int patternSize = 4;            // N of the NxN tiled rotation/jitter pattern, [0, 64]; 0 = none (tests)
   std::uint64_t patternSeed = 1;  // seed of the pattern hash; any value
   // Samples beyond the image: kUnoccluded (the default) counts them as open, which never invents
   // occlusion (the error budget's off-screen term measures what it misses); kClamp reads the edge
@@ -89,9 +89,9 @@ struct HbaoSettings {
   // by 0.0014 border RMSE at 30 deg (clamp 0.0536, unoccluded 0.0550).
   HbaoOffscreen offscreen = HbaoOffscreen::kUnoccluded;
   HbaoImplementation implementation = HbaoImplementation::kSimd;  // kScalarTwin: plain C++ twin
-  SsaoMethod method = SsaoMethod::kHbao;  // the kernel between the shared stages (SsaoMethod)
-  GtaoSettings gtao;                      // read by kGtao and kGtaoBitmask only
-  SaoSettings sao;                        // read by kSao only
+  SsaoMethod method = SsaoMethod::kHbao;                          // the kernel between the shared stages (SsaoMethod)
+  GtaoSettings gtao;                                              // read by kGtao and kGtaoBitmask only
+  SaoSettings sao;                                                // read by kSao only
 
   // Throws ao::Error naming the field when a value is outside its range.
   void Validate() const;
@@ -115,10 +115,10 @@ struct HbaoTraffic {
 };
 
 struct HbaoResult {
-  Plane accessibility;  // full resolution, A in [0,1], 1 = open; sky pixels are 1; always finite
+  Plane accessibility;     // full resolution, A in [0,1], 1 = open; sky pixels are 1; always finite
   Plane rawAccessibility;  // at AO resolution, before upsampling and blur
   HbaoTimings timings;
-  std::string target;   // Highway target that ran ("AVX3", "AVX2", "SSE4", "SCALAR"), or "scalar-twin"
+  std::string target;  // Highway target that ran ("AVX3", "AVX2", "SSE4", "SCALAR"), or "scalar-twin"
   // Depth samples taken: HBAO directions x the steps of every AO pixel that works (geometry with
   // a projected radius of at least one pixel; see HbaoSettings::steps); GTAO 2 x slices x steps
   // per working pixel; SAO its spiral samples. Pixels under one pixel of radius and sky cost

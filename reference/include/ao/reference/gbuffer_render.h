@@ -3,9 +3,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "ao/core/camera.h"
 #include "ao/core/gbuffer.h"
@@ -19,15 +18,15 @@ struct GBufferOptions {
 
 // What AO rays need from one pixel's primary hit.
 struct PrimaryHit {
-  std::int32_t instance = -1;   // ao::Scene instance index (= Embree geometry/instance id); -1 sky
-  std::int32_t primitive = -1;  // triangle index within the instance's mesh; -1 sky
-  float u = 0.0f, v = 0.0f;     // Embree barycentrics: P = (1-u-v) v0 + u v1 + v v2
-  glm::dvec3 position{0.0};     // world, rebuilt from the triangle's vertices in double
+  std::int32_t instance = -1;       // ao::Scene instance index (= Embree geometry/instance id); -1 sky
+  std::int32_t primitive = -1;      // triangle index within the instance's mesh; -1 sky
+  float u = 0.0f, v = 0.0f;         // Embree barycentrics: P = (1-u-v) v0 + u v1 + v v2
+  glm::dvec3 position{0.0};         // world, rebuilt from the triangle's vertices in double
   glm::dvec3 geometricNormal{0.0};  // world, unit, facing the camera (the side AO rays leave to)
   glm::dvec3 shadingNormal{0.0};    // world, unit, same hemisphere as geometricNormal; equals it
                                     // when the mesh has no normals
-  glm::vec3 aoOrigin{0.0f};     // AO ray origin in RayScene's local frame: the rebuilt point
-                                // offset along the facing geometric normal (Wächter & Binder 2019)
+  glm::vec3 aoOrigin{0.0f};         // AO ray origin in RayScene's local frame: the rebuilt point
+                                    // offset along the facing geometric normal (Wächter & Binder 2019)
 
   bool IsSky() const { return instance < 0; }
 };

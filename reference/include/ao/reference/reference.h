@@ -33,20 +33,20 @@ enum class SamplerKind {
 enum class FalloffQuery { kOcclusion, kIntersect };
 
 struct ReferenceSettings {
-  AoDefinition definition;          // default: uniform, R = inf, no falloff, no bias, geometric normals
-  std::int64_t spp = 1024;          // samples per pixel, [replicates, 2^31); the fixed count, or the cap
-                                    // of each adaptive stage; rounded up to a multiple of `replicates`
-  double stderrTarget = 0.0;        // default 0 = off (fixed spp); > 0: adaptive (accessibility units):
-                                    // a pilot decides each pixel's count so that its true standard error
-                                    // is <= this with ~95% confidence, then as many fresh samples give
-                                    // the error bar (honest: Student's t); see reference.cpp
-  double timeBudgetS = 0.0;         // default 0 = none; > 0 seconds: no new round starts after it
-                                    // (the only setting that makes results depend on the machine)
-  std::uint64_t seed = 1;           // any value; results are a pure function of (inputs, seed)
-  int replicates = 8;               // K independent Owen scrambles per pixel, [2, 64]; the estimate is
-                                    // their mean, the standard error sqrt(var(means)/K) (Owen 1997)
-  int batchSpp = 64;                // samples per pixel per round, a positive multiple of `replicates`
-  std::int64_t minSpp = 0;          // adaptive: the pilot's minimum before it may stop; 0 = batchSpp
+  AoDefinition definition;                        // default: uniform, R = inf, no falloff, no bias, geometric normals
+  std::int64_t spp = 1024;                        // samples per pixel, [replicates, 2^31); the fixed count, or the cap
+                                                  // of each adaptive stage; rounded up to a multiple of `replicates`
+  double stderrTarget = 0.0;                      // default 0 = off (fixed spp); > 0: adaptive (accessibility units):
+                                                  // a pilot decides each pixel's count so that its true standard error
+                                                  // is <= this with ~95% confidence, then as many fresh samples give
+                                                  // the error bar (honest: Student's t); see reference.cpp
+  double timeBudgetS = 0.0;                       // default 0 = none; > 0 seconds: no new round starts after it
+                                                  // (the only setting that makes results depend on the machine)
+  std::uint64_t seed = 1;                         // any value; results are a pure function of (inputs, seed)
+  int replicates = 8;                             // K independent Owen scrambles per pixel, [2, 64]; the estimate is
+                                                  // their mean, the standard error sqrt(var(means)/K) (Owen 1997)
+  int batchSpp = 64;                              // samples per pixel per round, a positive multiple of `replicates`
+  std::int64_t minSpp = 0;                        // adaptive: the pilot's minimum before it may stop; 0 = batchSpp
   SamplerKind sampler = SamplerKind::kOwenSobol;  // default Owen-Sobol
   FalloffQuery falloffQuery = FalloffQuery::kIntersect;  // default intersect: on Sponza it reaches a
                                                          // target in 0.7x the time of kOcclusion (README)
@@ -66,18 +66,18 @@ struct ReferenceSettings {
 };
 
 struct ReferenceStats {
-  std::int64_t raysTraced = 0;      // occlusion/intersection queries (bias-excluded samples trace none)
-  std::int64_t samples = 0;         // sample values taken, all pixels, pilots included
-  std::int64_t pilotSamples = 0;    // of which in adaptive pilots (in the estimates, not in their error bars)
-  double timeMs = 0.0;              // wall time of the sampling (excludes the BVH and primary rays)
+  std::int64_t raysTraced = 0;    // occlusion/intersection queries (bias-excluded samples trace none)
+  std::int64_t samples = 0;       // sample values taken, all pixels, pilots included
+  std::int64_t pilotSamples = 0;  // of which in adaptive pilots (in the estimates, not in their error bars)
+  double timeMs = 0.0;            // wall time of the sampling (excludes the BVH and primary rays)
   double raysPerSecond = 0.0;
-  std::int64_t pixels = 0;          // width * height
-  std::int64_t skyPixels = 0;       // A = 1, stderr 0, spp 0
-  std::int64_t pixelsConverged = 0; // non-sky pixels whose count the target decided (adaptive), else 0
+  std::int64_t pixels = 0;              // width * height
+  std::int64_t skyPixels = 0;           // A = 1, stderr 0, spp 0
+  std::int64_t pixelsConverged = 0;     // non-sky pixels whose count the target decided (adaptive), else 0
   std::int64_t pixelsWithinTarget = 0;  // adaptive: non-sky pixels whose standard error <= the target
-  double meanStderr = 0.0;          // over non-sky pixels
+  double meanStderr = 0.0;              // over non-sky pixels
   double maxStderr = 0.0;
-  double meanSpp = 0.0;             // over non-sky pixels
+  double meanSpp = 0.0;  // over non-sky pixels
   int rounds = 0;
   bool timeBudgetReached = false;
   // After every round: the wall time since sampling began, the rays so far, and the RMS over non-sky

@@ -20,7 +20,7 @@ struct Falloff {
   // W(s) for s = t/R in [0,1]. kNone: 1; kQuadratic: 1-s^2 (NVIDIA's HBAO shader);
   // kLinear: 1-s; kPower: 1-s^p (Mental Ray's falloff exponent).
   double Eval(double s) const;
-  std::string Name() const;                      // "none", "quadratic", "linear", "power:p"
+  std::string Name() const;                       // "none", "quadratic", "linear", "power:p"
   static Falloff Parse(const std::string& text);  // throws ao::Error on anything else
 };
 
@@ -29,8 +29,8 @@ enum class NormalSource { kGeometric, kShading };
 struct AoDefinition {
   Weighting weighting = Weighting::kUniform;
   double radiusWorld = std::numeric_limits<double>::infinity();  // R > 0, world units; may be +inf
-  Falloff falloff;                   // default none; ignored when R is infinite (s = 0)
-  double angleBiasRad = 0.0;         // beta in [0, pi/2): directions below it count as open
+  Falloff falloff;                                               // default none; ignored when R is infinite (s = 0)
+  double angleBiasRad = 0.0;                                     // beta in [0, pi/2): directions below it count as open
   NormalSource normals = NormalSource::kGeometric;
   double coneHalfAngleRad = 1.5707963267948966;  // Mental Ray `spread`: pi/2 is the hemisphere
 
@@ -50,7 +50,7 @@ AoDefinition PresetMentalRay(double radiusWorld, double spread, double falloffEx
 constexpr double kMentalRayDefaultSpread = 0.8;
 constexpr double kMentalRayDefaultFalloffExponent = 1.0;
 
-Weighting ParseWeighting(const std::string& text);      // "uniform" | "cosine"
+Weighting ParseWeighting(const std::string& text);        // "uniform" | "cosine"
 NormalSource ParseNormalSource(const std::string& text);  // "geometric" | "shading"
 const char* Name(Weighting w);
 const char* Name(NormalSource n);

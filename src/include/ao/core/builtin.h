@@ -25,8 +25,8 @@ struct BuiltinInfo {
 
 struct BuiltinScene {
   Scene scene;
-  Camera camera;             // default camera at the default resolution
-  double radiusWorld = 1.0;  // default AO radius
+  Camera camera;                         // default camera at the default resolution
+  double radiusWorld = 1.0;              // default AO radius
   std::map<std::string, double> params;  // resolved parameter values
 };
 

@@ -17,7 +17,7 @@ struct Ray {
 // A pinhole or orthographic camera with its image size. Plain value type, thread-safe to read.
 struct Camera {
   Projection projection = Projection::kPerspective;
-  glm::dmat4 cameraToWorld{1.0};  // rigid transform (rotation + translation), no scale
+  glm::dmat4 cameraToWorld{1.0};        // rigid transform (rotation + translation), no scale
   double yfovRad = 1.0471975511965976;  // perspective: full vertical field of view, (0, pi); default 60 deg
   double orthoHeight = 2.0;             // orthographic: full vertical extent, world units, > 0
   int width = 640;                      // pixels, >= 1

@@ -24,7 +24,7 @@ struct ChannelImage {
   std::map<std::string, std::vector<float>> matrixAttributes;  // 16 floats, Imath row-vector order
 
   const Plane* Find(const std::string& name) const;  // nullptr when absent
-  void Add(const std::string& name, Plane plane);     // AO_CHECKs the size
+  void Add(const std::string& name, Plane plane);    // AO_CHECKs the size
 };
 
 // Writes a scan-line float EXR (ZIP compression, no date or other header of its own) atomically.
@@ -45,9 +45,9 @@ void SetExrThreads(int threads);
 // The AO image every AO producer writes: channel Y (accessibility in [0,1]) and, for the
 // reference, `stderr` (standard error of the mean) and `spp` (samples used).
 struct AoImage {
-  Plane accessibility;  // Y
-  Plane stdError;       // empty unless a reference
-  Plane spp;            // empty unless a reference
+  Plane accessibility;                            // Y
+  Plane stdError;                                 // empty unless a reference
+  Plane spp;                                      // empty unless a reference
   std::map<std::string, std::string> attributes;  // written as aoval:<key>
 };
 void WriteAoExr(const std::string& path, const AoImage& image);
@@ -61,6 +61,6 @@ AoImage ReadAoExr(const std::string& path);  // requires Y; throws ao::Error on 
 // a failed run never leaves a partial file.
 void WriteAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
 void WriteTextFile(const std::string& path, const std::string& text);  // atomically
-std::string ReadTextFile(const std::string& path);  // throws ao::Error naming the file
+std::string ReadTextFile(const std::string& path);                     // throws ao::Error naming the file
 
 }  // namespace ao

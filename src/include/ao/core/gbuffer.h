@@ -12,12 +12,12 @@
 namespace ao {
 
 struct GBuffer {
-  Camera camera;      // width/height equal the planes' size
-  Plane depth;        // Z: linear depth (> 0) for hits; 0 for sky
-  Plane nx, ny, nz;   // N: view-space unit geometric normal, facing the camera; 0 on sky
-  Plane px, py, pz;   // P: view-space position; 0 on sky
+  Camera camera;        // width/height equal the planes' size
+  Plane depth;          // Z: linear depth (> 0) for hits; 0 for sky
+  Plane nx, ny, nz;     // N: view-space unit geometric normal, facing the camera; 0 on sky
+  Plane px, py, pz;     // P: view-space position; 0 on sky
   Plane snx, sny, snz;  // Ns: view-space unit shading normal; empty when absent
-  IdPlane id;         // primitive id (unique over the instanced scene), -1 for sky
+  IdPlane id;           // primitive id (unique over the instanced scene), -1 for sky
   // The scene's AO radius R in world units (> 0, may be +inf), header attribute aoval:aoRadius
   // (a float); `aoval gbuffer`/`aoval run` record it so `aoval hbao` uses the scene's scale.
   // Empty when unknown (an engine's G-buffer without the attribute).

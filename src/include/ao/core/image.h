@@ -33,7 +33,9 @@ struct Image2D {
   bool empty() const { return data.empty(); }
   bool SameSize(const Image2D& o) const { return width == o.width && height == o.height; }
   template <class U>
-  bool SameSize(const Image2D<U>& o) const { return width == o.width && height == o.height; }
+  bool SameSize(const Image2D<U>& o) const {
+    return width == o.width && height == o.height;
+  }
 };
 
 using Plane = Image2D<float>;

@@ -28,7 +28,6 @@ Scene LoadModel(const std::string& path);
 // alpha give alpha 1. Throws ao::Error naming the file.
 AlphaTexture LoadAlphaTexture(const std::string& path);
 // The same from an encoded image in memory (glTF buffer views); `name` is for messages.
-AlphaTexture LoadAlphaTextureFromMemory(const std::string& name, const unsigned char* data,
-                                        std::size_t size);
+AlphaTexture LoadAlphaTextureFromMemory(const std::string& name, const unsigned char* data, std::size_t size);
 
 }  // namespace ao

@@ -5,11 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "ao/core/camera.h"
 #include "ao/core/scene.h"
@@ -30,27 +29,27 @@ struct AoSpec {
 
 // "reference" section.
 struct ReferenceSpec {
-  std::optional<std::int64_t> spp;          // samples per pixel, >= 1
-  std::optional<double> stderrTarget;       // per-pixel standard error target, > 0
-  std::optional<double> timeBudgetS;        // seconds, > 0
+  std::optional<std::int64_t> spp;     // samples per pixel, >= 1
+  std::optional<double> stderrTarget;  // per-pixel standard error target, > 0
+  std::optional<double> timeBudgetS;   // seconds, > 0
   std::optional<std::uint64_t> seed;
 };
 
 // "hbao" section (names as the CLI options).
 struct HbaoSpec {
-  std::optional<int> directions;            // >= 1
-  std::optional<int> steps;                 // >= 1
-  std::optional<std::string> resolution;    // "full" | "half"
-  std::optional<int> blurRadius;            // pixels, >= 0 (0 = no blur)
-  std::optional<double> blurSharpness;      // >= 0
-  std::optional<double> maxRadiusPx;        // > 0
-  std::optional<double> angleBiasDeg;       // [0, 90)
+  std::optional<int> directions;          // >= 1
+  std::optional<int> steps;               // >= 1
+  std::optional<std::string> resolution;  // "full" | "half"
+  std::optional<int> blurRadius;          // pixels, >= 0 (0 = no blur)
+  std::optional<double> blurSharpness;    // >= 0
+  std::optional<double> maxRadiusPx;      // > 0
+  std::optional<double> angleBiasDeg;     // [0, 90)
   std::optional<std::string> falloff;
-  std::optional<double> radius;             // world units; defaults to the ao radius
-  std::optional<std::string> normals;       // "gbuffer" | "reconstruct"
-  std::optional<std::string> tangent;       // "gradient" | "normal"
-  std::optional<std::string> pattern;       // "4x4" | "none" | "NxN"
-  std::optional<std::string> offscreen;     // "clamp" | "unoccluded"
+  std::optional<double> radius;          // world units; defaults to the ao radius
+  std::optional<std::string> normals;    // "gbuffer" | "reconstruct"
+  std::optional<std::string> tangent;    // "gradient" | "normal"
+  std::optional<std::string> pattern;    // "4x4" | "none" | "NxN"
+  std::optional<std::string> offscreen;  // "clamp" | "unoccluded"
 };
 
 // "gtao", "gtao_bitmask" and "sao" sections: the screen-space methods beside HBAO (ao/hbao/hbao.h,

@@ -11,9 +11,9 @@ namespace ao {
 class Progress {
  public:
   Progress(std::string label, std::int64_t total);
-  ~Progress();  // finishes the line
-  void Advance(std::int64_t n);  // safe from any thread; redraws at most ~10 times a second
-  static bool Enabled();         // stderr is a TTY, AOVAL_NO_PROGRESS is unset and not SetDisabled
+  ~Progress();                             // finishes the line
+  void Advance(std::int64_t n);            // safe from any thread; redraws at most ~10 times a second
+  static bool Enabled();                   // stderr is a TTY, AOVAL_NO_PROGRESS is unset and not SetDisabled
   static void SetDisabled(bool disabled);  // process-wide (aoval --no-progress); default false
 
  private:

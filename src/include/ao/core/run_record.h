@@ -2,9 +2,8 @@
 // count, build type, version, seed, timings and results.
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace ao {
 

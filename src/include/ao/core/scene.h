@@ -4,11 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "ao/core/camera.h"
 
@@ -19,7 +18,7 @@ enum class AlphaMode { kOpaque, kMask, kBlend };
 // Alpha channel of a texture, for cut-out masks. Row 0 is the top of the image (v = 0 in glTF's
 // convention; OBJ loaders flip v to match).
 struct AlphaTexture {
-  std::string name;   // file or "<file>#image N", for messages
+  std::string name;  // file or "<file>#image N", for messages
   int width = 0;
   int height = 0;
   std::vector<float> alpha;  // width*height values in [0,1]
@@ -31,12 +30,12 @@ struct AlphaTexture {
 
 struct Material {
   std::string name;
-  bool doubleSided = true;            // glTF default is false; OBJ has no notion and uses true
+  bool doubleSided = true;  // glTF default is false; OBJ has no notion and uses true
   AlphaMode alphaMode = AlphaMode::kOpaque;
-  float alphaCutoff = 0.5f;           // glTF default; a texel with alpha < cutoff is a hole
-  float baseAlpha = 1.0f;             // base-colour factor alpha, multiplies the texture
-  int alphaTexture = -1;              // index into Scene::textures, or -1
-  int texCoordSet = 0;                // which UV set the alpha texture uses (0 or 1)
+  float alphaCutoff = 0.5f;  // glTF default; a texel with alpha < cutoff is a hole
+  float baseAlpha = 1.0f;    // base-colour factor alpha, multiplies the texture
+  int alphaTexture = -1;     // index into Scene::textures, or -1
+  int texCoordSet = 0;       // which UV set the alpha texture uses (0 or 1)
 
   // True when primary and AO rays must run an alpha test on this material.
   bool IsMasked() const { return alphaMode == AlphaMode::kMask; }
@@ -49,7 +48,7 @@ struct Mesh {
   std::vector<glm::vec3> normals;    // per vertex, empty or positions.size()
   std::vector<glm::vec2> uvs;        // per vertex, empty or positions.size(); set `texCoordSet`
   std::vector<glm::uvec3> triangles;
-  int material = -1;                 // index into Scene::materials, or -1 (opaque, double-sided)
+  int material = -1;  // index into Scene::materials, or -1 (opaque, double-sided)
 };
 
 // A placement of a mesh in the world. Several instances may share one mesh.
@@ -63,7 +62,10 @@ struct Bounds {
   glm::dvec3 lo{1e300};
   glm::dvec3 hi{-1e300};
   bool Empty() const { return lo.x > hi.x; }
-  void Extend(const glm::dvec3& p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
+  void Extend(const glm::dvec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
   glm::dvec3 Centre() const { return 0.5 * (lo + hi); }
   double Diagonal() const { return Empty() ? 0.0 : glm::length(hi - lo); }
 };

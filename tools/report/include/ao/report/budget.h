@@ -31,23 +31,23 @@ const std::vector<BudgetComponentInfo>& BudgetComponents();
 // The images of one budget (borrowed; all the same size). The three references are Monte Carlo
 // images with their stdError planes; the method's four are deterministic.
 struct BudgetInputs {
-  const AoImage* sceneRef = nullptr;  // R_scene
-  const AoImage* guardRef = nullptr;  // R_guard (R_layer again when the guard band is 0)
-  const AoImage* layerRef = nullptr;  // R_layer
-  const Plane* converged = nullptr;   // X_conv: converged sampling, full resolution, no blur
-  const Plane* raw = nullptr;         // X_raw: the run's sampling, full resolution, no blur
-  const Plane* resolution = nullptr;  // X_res: the run's resolution and upsampling, no blur
-  const Plane* final = nullptr;       // X: the run's output
-  const AoImage* cosineRef = nullptr; // optional: R_scene under `cosine`, for the definition error
+  const AoImage* sceneRef = nullptr;   // R_scene
+  const AoImage* guardRef = nullptr;   // R_guard (R_layer again when the guard band is 0)
+  const AoImage* layerRef = nullptr;   // R_layer
+  const Plane* converged = nullptr;    // X_conv: converged sampling, full resolution, no blur
+  const Plane* raw = nullptr;          // X_raw: the run's sampling, full resolution, no blur
+  const Plane* resolution = nullptr;   // X_res: the run's resolution and upsampling, no blur
+  const Plane* final = nullptr;        // X: the run's output
+  const AoImage* cosineRef = nullptr;  // optional: R_scene under `cosine`, for the definition error
 };
 
 struct BudgetRegion {
   std::string name, description;
   bool available = false;
-  ErrorStats total;                     // X - R_scene against R_scene's noise
-  std::vector<ErrorStats> components;   // order of BudgetComponents(); noise = the bound below
-  std::vector<double> rmseWithout;      // RMSE(total - component)
-  ErrorStats definition;                // R_scene(hbao) - R_scene(cosine); pixels 0 without cosineRef
+  ErrorStats total;                    // X - R_scene against R_scene's noise
+  std::vector<ErrorStats> components;  // order of BudgetComponents(); noise = the bound below
+  std::vector<double> rmseWithout;     // RMSE(total - component)
+  ErrorStats definition;               // R_scene(hbao) - R_scene(cosine); pixels 0 without cosineRef
 };
 
 struct Budget {
@@ -57,7 +57,7 @@ struct Budget {
   // quadrature as if independent. They share their sample sequences (same seed, same pixel), so
   // a difference of two is less noisy than this; bias_se and the noise RMS are upper bounds.
   std::vector<Plane> stdErrorBound;
-  Plane total;  // X - R_scene, 0 on sky
+  Plane total;       // X - R_scene, 0 on sky
   Plane definition;  // R_scene - R_cosine (empty without cosineRef): beside the six, not among them
   Mask valid;
   std::vector<BudgetRegion> regions;  // order of ComputeRegions

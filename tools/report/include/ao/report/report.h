@@ -77,8 +77,8 @@ struct LoadedResults {
   // Every budget: budget/budget.json first, then budget/<method>/budget.json in run.json's
   // method order (aoval run with several methods); each with "folder", its path relative to DIR.
   std::vector<nlohmann::json> budgets;
-  std::vector<std::string> credits;           // model credit lines to print
-  std::vector<CheckResult> checks;            // filled when a baseline was applied
+  std::vector<std::string> credits;  // model credit lines to print
+  std::vector<CheckResult> checks;   // filled when a baseline was applied
   std::string baselinePath;
 };
 
