@@ -25,13 +25,9 @@ double HbaoAngleBiasRad(const Manifest& m) {
   return m.hbao.angleBiasDeg.value_or(m.ao.angleBiasDeg.value_or(0.0)) * kDeg;
 }
 
-HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius) {
-  HbaoSettings s;
-  s.radiusWorld = HbaoRadius(m, sceneDefaultRadius);
-  s.angleBiasRad = HbaoAngleBiasRad(m);
-  if (m.ao.falloff) s.falloff = Falloff::Parse(*m.ao.falloff);
-  const HbaoSpec& h = m.hbao;
-  if (h.falloff) s.falloff = Falloff::Parse(*h.falloff);
+namespace {
+// The keys of a section that shape the shared pipeline (every method's; HbaoSpec, MethodSpec::common).
+void ApplyPipelineKeys(const HbaoSpec& h, HbaoSettings& s) {
   if (h.directions) s.directions = *h.directions;
   if (h.steps) s.steps = *h.steps;
   if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
@@ -42,6 +38,17 @@ HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadi
   if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
   if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
   if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+}
+}  // namespace
+
+HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadius) {
+  HbaoSettings s;
+  s.radiusWorld = HbaoRadius(m, sceneDefaultRadius);
+  s.angleBiasRad = HbaoAngleBiasRad(m);
+  if (m.ao.falloff) s.falloff = Falloff::Parse(*m.ao.falloff);
+  const HbaoSpec& h = m.hbao;
+  if (h.falloff) s.falloff = Falloff::Parse(*h.falloff);
+  ApplyPipelineKeys(h, s);
   return s;
 }
 
@@ -84,16 +91,7 @@ HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, do
   s.angleBiasRad = 0.0;
   s.falloff = Falloff{};
   s.radiusWorld = h.radius.value_or(m.ao.radius.value_or(sceneDefaultRadius));
-  if (h.directions) s.directions = *h.directions;
-  if (h.steps) s.steps = *h.steps;
-  if (h.resolution) s.resolution = ParseHbaoResolution(*h.resolution);
-  if (h.blurRadius) s.blurRadius = *h.blurRadius;
-  if (h.blurSharpness) s.blurSharpness = *h.blurSharpness;
-  if (h.maxRadiusPx) s.maxRadiusPx = *h.maxRadiusPx;
-  if (h.normals) s.normals = ParseHbaoNormals(*h.normals);
-  if (h.tangent) s.tangent = ParseHbaoTangent(*h.tangent);
-  if (h.pattern) s.patternSize = ParseHbaoPattern(*h.pattern);
-  if (h.offscreen) s.offscreen = ParseHbaoOffscreen(*h.offscreen);
+  ApplyPipelineKeys(h, s);
   if (spec.thickness) s.gtao.thicknessWorld = *spec.thickness;
   if (spec.sectors) s.gtao.sectors = *spec.sectors;
   if (spec.samples) s.sao.samples = *spec.samples;
