@@ -22,13 +22,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool Verbose() { return std::getenv("AO_HBAO_VERBOSE") != nullptr; }
 
-Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fovDeg = 60.0) {
-  Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});
-  c.width = w;
-  c.height = h;
-  c.yfovRad = fovDeg * kPi / 180.0;
-  return c;
-}
+using test::Perspective;
 
 // The GTAO settings of a closed-form test: W = 1 (GTAO takes no falloff), no blur.
 HbaoSettings GtaoSettingsFor(SsaoMethod method) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ao/core/camera.h"
+#include "ao/core/constants.h"
 #include "ao/core/gbuffer.h"
 
 namespace ao::test {
@@ -21,6 +22,15 @@ struct AnalyticHit {
   int id;
 };
 using Intersector = std::function<std::optional<AnalyticHit>(const Ray&)>;
+
+// A perspective camera looking from `eye` at `target` (up +y), w x h pixels, `fovDeg` vertical.
+inline Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fovDeg = 60.0) {
+  Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});
+  c.width = w;
+  c.height = h;
+  c.yfovRad = fovDeg * kPi / 180.0;
+  return c;
+}
 
 // Fills every plane of a G-buffer from primary rays through the pixel centres.
 inline GBuffer MakeGBuffer(const Camera& cam, const Intersector& intersect) {

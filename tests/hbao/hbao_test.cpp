@@ -21,13 +21,7 @@
 namespace ao {
 namespace {
 
-Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h, double fovDeg = 60.0) {
-  Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});
-  c.width = w;
-  c.height = h;
-  c.yfovRad = fovDeg * kPi / 180.0;
-  return c;
-}
+using test::Perspective;
 
 void ExpectFiniteUnit(const Plane& p, const char* what) {
   for (int y = 0; y < p.height; ++y)
