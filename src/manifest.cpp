@@ -156,19 +156,25 @@ void CheckAoKeys(const Manifest& m, const std::string& name, const std::string& 
   const std::string def =
       chosenBy.empty() ? fmt::format("definition {}", name) : fmt::format("definition {} (from {})", name, chosenBy);
   auto fail = [&](const char* key, const std::string& value, const std::string& why) {
+    // A key a command-line option set (tools/aoval/overlay.h): the command line is what is wrong.
+    const auto by = m.setBy.find(std::string("ao.") + key);
+    if (by != m.setBy.end())
+      throw UsageError(fmt::format("{} {} (ao.{}) conflicts with {}, {}", by->second, value, key, def, why));
     throw Error(fmt::format("{}: ao.{}: {} conflicts with {}, {}", origin, key, value, def, why));
   };
   if (!a.definition && chosenBy.empty()) {
     // Without a definition these two would silently turn hbao into a cone; say which one is meant.
-    if (a.spread)
+    auto mentalrayOnly = [&](const char* key) {
+      const auto by = m.setBy.find(std::string("ao.") + key);
+      if (by != m.setBy.end())
+        throw UsageError(fmt::format(
+            "{}: a mentalray parameter, but no definition; add --definition mentalray or custom", by->second));
       throw Error(fmt::format(
-          "{}: ao.spread: a mentalray parameter, but no ao.definition; set ao.definition to mentalray or custom",
-          origin));
-    if (a.falloffExponent)
-      throw Error(
-          fmt::format("{}: ao.falloff_exponent: a mentalray parameter, but no ao.definition; set ao.definition to "
-                      "mentalray or custom",
-                      origin));
+          "{}: ao.{}: a mentalray parameter, but no ao.definition; set ao.definition to mentalray or custom", origin,
+          key));
+    };
+    if (a.spread) mentalrayOnly("spread");
+    if (a.falloffExponent) mentalrayOnly("falloff_exponent");
   }
   if (name == "custom") {  // honours every ao key; falloff_exponent is power:p, so the two must agree
     if (a.falloff && a.falloffExponent) {

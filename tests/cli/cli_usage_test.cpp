@@ -3,10 +3,12 @@
 // and out-of-range option values exit 2 and write nothing.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "ao/core/run_record.h"
 #include "cli_support.h"
 #include "support.h"
 
@@ -84,6 +86,11 @@ TEST(CliUsage, UsageErrorsExitTwoAndWriteNothing) {
       {{"reference", "builtin:plane", "--out", out, "--definition", "exact"}, "exact"},
       {{"reference", "builtin:plane", "--out", out, "--falloff", "cubic"}, "--falloff"},
       {{"reference", "builtin:plane", "--out", out, "--sampler", "sobol"}, "--sampler"},
+      // Options are manifest keys (tools/aoval/overlay.h) under the manifest's rules, and a
+      // conflict they make names the option.
+      {{"reference", "builtin:plane", "--out", out, "--definition", "cosine", "--falloff", "quadratic"}, "--falloff"},
+      {{"reference", "builtin:plane", "--out", out, "--definition", "hbao", "--weighting", "cosine"}, "--weighting"},
+      {{"reference", "builtin:plane", "--out", out, "--spread", "0.5"}, "--spread"},
       {{"reference", "builtin:plane", "--resolution", "8x8"}, "--out"},
       {{"reference", "builtin:plane", "--out", out, "--guard-band", "3"}, "--guard-band"},
       {{"reference", gb, "--out", out}, "--occluders depth-layer"},
@@ -102,6 +109,67 @@ TEST(CliUsage, UsageErrorsExitTwoAndWriteNothing) {
     EXPECT_FALSE(HasSanitizerReport(r.err)) << line << r.err;
     EXPECT_EQ(Listing(dir), (std::set<std::string>{"gb.exr"})) << line << ": a usage error wrote something";
   }
+}
+
+// One mechanism for every command (tools/aoval/overlay.h): an option replaces its manifest key,
+// every other key of the manifest stays, and a method's own section is read for that method.
+TEST(CliOverlay, OptionsReplaceTheirManifestKeysAndKeepTheRest) {
+  const std::string dir = ScratchDir("cli_overlay");
+  const std::string gb = dir + "/gb.exr";
+  const std::string manifest = dir + "/m.json";
+  ASSERT_EQ(RunAoval({"gbuffer", "builtin:crease", "--resolution", "24x16", "--out", gb}).code, 0);
+  WriteFile(manifest, R"({"builtin": "crease", "ao": {"radius": 0.5},
+      "hbao": {"steps": 3, "directions": 5, "blur_radius": 2},
+      "gtao": {"steps": 2}, "reference": {"spp": 16, "seed": 9}})");
+  auto hbao = [&](Args extra) {
+    Args args = {"--json", dir + "/h.json", "hbao", gb, "--out", dir + "/h.exr", "--manifest", manifest};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const AovalResult r = RunAoval(args);
+    EXPECT_EQ(r.code, 0) << r.Describe();
+    return ReadJson(dir + "/h.json");
+  };
+  nlohmann::json rec = hbao({});
+  EXPECT_EQ(rec["settings"]["steps"], 3);
+  EXPECT_EQ(rec["settings"]["directions"], 5);
+  EXPECT_EQ(rec["radius_from"], "manifest");
+  rec = hbao({"--steps", "4", "--radius", "0.25"});
+  EXPECT_EQ(rec["settings"]["steps"], 4) << "the option wins over hbao.steps";
+  EXPECT_EQ(rec["settings"]["directions"], 5) << "the keys no option names stay the manifest's";
+  EXPECT_EQ(rec["settings"]["blur_radius"], 2);
+  EXPECT_EQ(rec["settings"]["radius"], 0.25);
+  EXPECT_EQ(rec["radius_from"], "command line");
+  rec = hbao({"--method", "gtao"});
+  EXPECT_EQ(rec["settings"]["steps"], 2) << "gtao reads its own section";
+  rec = hbao({"--method", "gtao", "--steps", "7"});
+  EXPECT_EQ(rec["settings"]["steps"], 7) << "a pipeline option applies to whichever method runs";
+
+  auto reference = [&](Args extra) {
+    Args args = {"--json", dir + "/r.json", "reference", manifest, "--resolution", "8x6", "--out", dir + "/r.exr"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const AovalResult r = RunAoval(args);
+    EXPECT_EQ(r.code, 0) << r.Describe();
+    return ReadJson(dir + "/r.json");
+  };
+  rec = reference({});
+  EXPECT_EQ(rec["settings"]["spp"], 16);
+  EXPECT_EQ(rec["settings"]["seed"], 9);
+  EXPECT_EQ(rec["definition"]["name"], "hbao");
+  EXPECT_EQ(rec["resolution"], nlohmann::json({8, 6}));
+  rec = reference({"--spp", "24", "--falloff", "none"});
+  EXPECT_EQ(rec["settings"]["spp"], 24);
+  EXPECT_EQ(rec["settings"]["seed"], 9);
+  // ao.falloff without hbao.falloff is HBAO's falloff too, so the hbao definition follows it.
+  EXPECT_EQ(rec["definition"]["name"], "hbao");
+  EXPECT_EQ(rec["definition"]["falloff"], "none");
+  // ao.weighting cosine without a definition: the manifest's rule makes it custom, hbao's
+  // values (its falloff, quadratic) for the rest.
+  rec = reference({"--weighting", "cosine"});
+  EXPECT_EQ(rec["definition"]["name"], "custom");
+  EXPECT_EQ(rec["definition"]["weighting"], "cosine");
+  EXPECT_EQ(rec["definition"]["falloff"], "quadratic");
+  rec = reference({"--definition", "cosine", "--radius", "0.75"});
+  EXPECT_EQ(rec["definition"]["name"], "cosine");
+  EXPECT_EQ(rec["definition"]["radius"], 0.75);
 }
 
 // docs/errors.md's table of exit codes, row by row: the documentation and the commands agree.

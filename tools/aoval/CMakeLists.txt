@@ -16,6 +16,7 @@ add_library(aoval_cli STATIC
   cmd_sweep.cpp
   cmd_hbao.cpp
   cmd_run.cpp
+  overlay.cpp
   pipeline.cpp
 )
 target_include_directories(aoval_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -19,6 +19,7 @@
 #include "ao/hbao/hbao.h"
 #include "cli.h"
 #include "commands.h"
+#include "overlay.h"
 #include "settings.h"
 
 namespace ao::cli {
@@ -26,15 +27,30 @@ namespace ao::cli {
 namespace {
 
 struct HbaoArgs {
-  std::string gbuffer, out, manifest;
-  int directions = 0, steps = 0, blurRadius = 0, repeat = 1;
-  double radius = 0, maxRadiusPx = 0, angleBiasDeg = 0, blurSharpness = 0;
-  std::string falloff, resolution, normals, tangent, pattern, offscreen, simd = "auto", implementation = "simd";
-  std::string method = "hbao", thickness;
-  int sectors = 0, samples = 0;
-  double spiralTurns = 0, saoBias = 0, intensity = 0;
+  std::string gbuffer, out, manifest, simd = "auto", implementation = "simd", method = "hbao";
+  int repeat = 1;
   std::uint64_t seed = 1;
 };
+
+// A string option of the shared pipeline: checked with `parse`, written to every method's section
+// (overlay.h, MethodSections), as the command line's choice for whichever method runs.
+template <class Parse>
+void AddPipelineOverlay(ManifestOverlay& overlay, CLI::App* sub, const std::string& name, const std::string& key,
+                        const std::string& help, std::optional<std::string> HbaoSpec::*field, Parse parse) {
+  overlay.Add<std::string>(sub, name, {"hbao." + key, "gtao." + key, "gtao_bitmask." + key, "sao." + key}, help,
+                           [field, parse](Manifest& m, const std::string& v) {
+                             parse(v);
+                             for (HbaoSpec* h : MethodSections(m)) h->*field = v;
+                           });
+}
+template <class T>
+CLI::Option* AddPipelineNumber(ManifestOverlay& overlay, CLI::App* sub, const std::string& name, const std::string& key,
+                               const std::string& help, std::optional<T> HbaoSpec::*field) {
+  return overlay.Add<T>(sub, name, {"hbao." + key, "gtao." + key, "gtao_bitmask." + key, "sao." + key}, help,
+                        [field](Manifest& m, const T& v) {
+                          for (HbaoSpec* h : MethodSections(m)) h->*field = v;
+                        });
+}
 
 struct Stat {
   double median = 0, min = 0, max = 0;
@@ -50,42 +66,66 @@ nlohmann::json ToJson(const Stat& s) { return {{"median", s.median}, {"min", s.m
 
 void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<HbaoArgs>();
+  auto overlay = std::make_shared<ManifestOverlay>();
   CLI::App* sub = app.add_subcommand(
       "hbao", "Run CPU HBAO (Bavoil, Sainz, Dimitrov 2008), or with --method GTAO or SAO, on a G-buffer EXR");
   sub->alias("ssao");
-  auto* oMethod = sub->add_option("--method", a->method, "hbao | gtao | gtao-bitmask | sao (default hbao)");
-  auto* oThickness = sub->add_option("--thickness", a->thickness,
-                                     "gtao-bitmask: occluder thickness, world units or inf (default: half the radius)");
-  auto* oSectors = sub->add_option("--sectors", a->sectors, "gtao-bitmask: sectors per slice (default 32)")
-                       ->check(CLI::Range(1, 32));
-  auto* oSamples = sub->add_option("--samples", a->samples, "sao: spiral samples per pixel (default 16)")
-                       ->check(CLI::Range(1, 1024));
-  auto* oTurns = sub->add_option("--spiral-turns", a->spiralTurns, "sao: turns of the spiral (default 7)");
-  auto* oSaoBias = sub->add_option("--sao-bias", a->saoBias, "sao: bias subtracted from n.v (default 0.1)");
-  auto* oIntensity = sub->add_option("--intensity", a->intensity, "sao: intensity (default 1)");
+  sub->add_option("--method", a->method, "hbao | gtao | gtao-bitmask | sao (default hbao)");
   sub->add_option("GBUFFER", a->gbuffer, "G-buffer EXR (from `aoval gbuffer` or your engine)")->required();
   sub->add_option("--out", a->out, "Output AO EXR (channel Y = accessibility)")->required();
-  sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and \"hbao\" sections");
-  auto* oDirections = sub->add_option("--directions", a->directions, "Directions Nd, GTAO: slices (default 6)")
-                          ->check(CLI::Range(1, 256));
-  auto* oSteps = sub->add_option("--steps", a->steps, "Steps per direction Ns, GTAO: per side (default 6)")
-                     ->check(CLI::Range(1, 1024));
-  auto* oRadius = sub->add_option(
-      "--radius", a->radius,
-      "AO radius R in world units, or inf (default: the manifest's, else the G-buffer's aoval:aoRadius)");
-  auto* oMaxPx =
-      sub->add_option("--max-radius-px", a->maxRadiusPx, "Maximum projected radius in AO pixels (default 64)");
-  auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90) (default 0)");
-  auto* oFalloff = sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (default quadratic)");
-  auto* oRes = sub->add_option("--resolution", a->resolution, "AO resolution: full | half (default half)");
-  auto* oBlurR = sub->add_option("--blur-radius", a->blurRadius, "Blur radius in pixels, 0 = off (default 7: 15x15)");
-  auto* oBlurS = sub->add_option("--blur-sharpness", a->blurSharpness, "Blur depth sharpness (default 16)");
-  auto* oNormals =
-      sub->add_option("--normals", a->normals, "gbuffer | reconstruct (for --tangent normal; default gbuffer)");
-  auto* oTangent = sub->add_option("--tangent", a->tangent, "gradient | normal (default gradient)");
-  auto* oPattern = sub->add_option("--pattern", a->pattern, "Rotation/jitter pattern: none | NxN (default 4x4)");
-  auto* oOff =
-      sub->add_option("--offscreen", a->offscreen, "unoccluded | clamp (default unoccluded: never invents occlusion)");
+  sub->add_option("--manifest", a->manifest, "Take defaults from this manifest's \"ao\" and method sections");
+  // Every option with a manifest key lays over the manifest (overlay.h): the settings then come
+  // from it through settings.h, as in `aoval run`.
+  ManifestOverlay& ov = *overlay;
+  AddPipelineNumber<int>(ov, sub, "--directions", "directions", "Directions Nd, GTAO: slices (default 6)",
+                         &HbaoSpec::directions)
+      ->check(CLI::Range(1, 256));
+  AddPipelineNumber<int>(ov, sub, "--steps", "steps", "Steps per direction Ns, GTAO: per side (default 6)",
+                         &HbaoSpec::steps)
+      ->check(CLI::Range(1, 1024));
+  AddRadiusOverlay(ov, sub,
+                   "AO radius R in world units, or inf (default: the manifest's, else the G-buffer's aoval:aoRadius)");
+  AddPipelineNumber<double>(ov, sub, "--max-radius-px", "max_radius_px",
+                            "Maximum projected radius in AO pixels (default 64)", &HbaoSpec::maxRadiusPx);
+  ov.Add<double>(sub, "--angle-bias-deg", {"hbao.angle_bias_deg"}, "hbao: angle bias in degrees, [0, 90) (default 0)",
+                 [](Manifest& m, double v) { m.hbao.angleBiasDeg = v; });
+  ov.Add<std::string>(sub, "--falloff", {"hbao.falloff"},
+                      "hbao: none | quadratic | linear | power:p (default quadratic)",
+                      [](Manifest& m, const std::string& v) {
+                        Falloff::Parse(v);
+                        m.hbao.falloff = v;
+                      });
+  AddPipelineOverlay(ov, sub, "--resolution", "resolution", "AO resolution: full | half (default half)",
+                     &HbaoSpec::resolution, ParseHbaoResolution);
+  AddPipelineNumber<int>(ov, sub, "--blur-radius", "blur_radius", "Blur radius in pixels, 0 = off (default 7: 15x15)",
+                         &HbaoSpec::blurRadius);
+  AddPipelineNumber<double>(ov, sub, "--blur-sharpness", "blur_sharpness", "Blur depth sharpness (default 16)",
+                            &HbaoSpec::blurSharpness);
+  AddPipelineOverlay(ov, sub, "--normals", "normals", "gbuffer | reconstruct (for --tangent normal; default gbuffer)",
+                     &HbaoSpec::normals, ParseHbaoNormals);
+  AddPipelineOverlay(ov, sub, "--tangent", "tangent", "gradient | normal (default gradient)", &HbaoSpec::tangent,
+                     ParseHbaoTangent);
+  AddPipelineOverlay(ov, sub, "--pattern", "pattern", "Rotation/jitter pattern: none | NxN (default 4x4)",
+                     &HbaoSpec::pattern, ParseHbaoPattern);
+  AddPipelineOverlay(ov, sub, "--offscreen", "offscreen",
+                     "unoccluded | clamp (default unoccluded: never invents occlusion)", &HbaoSpec::offscreen,
+                     ParseHbaoOffscreen);
+  ov.Add<std::string>(
+      sub, "--thickness", {"gtao_bitmask.thickness"},
+      "gtao-bitmask: occluder thickness, world units or inf (default: half the radius)",
+      [](Manifest& m, const std::string& v) { m.gtaoBitmask.thickness = ParseRadiusText(v, "--thickness"); });
+  ov.Add<int>(sub, "--sectors", {"gtao_bitmask.sectors"}, "gtao-bitmask: sectors per slice (default 32)",
+              [](Manifest& m, int v) { m.gtaoBitmask.sectors = v; })
+      ->check(CLI::Range(1, 32));
+  ov.Add<int>(sub, "--samples", {"sao.samples"}, "sao: spiral samples per pixel (default 16)", [](Manifest& m, int v) {
+      m.sao.samples = v;
+    })->check(CLI::Range(1, 1024));
+  ov.Add<double>(sub, "--spiral-turns", {"sao.spiral_turns"}, "sao: turns of the spiral (default 7)",
+                 [](Manifest& m, double v) { m.sao.spiralTurns = v; });
+  ov.Add<double>(sub, "--sao-bias", {"sao.bias"}, "sao: bias subtracted from n.v (default 0.1)",
+                 [](Manifest& m, double v) { m.sao.bias = v; });
+  ov.Add<double>(sub, "--intensity", {"sao.intensity"}, "sao: intensity (default 1)",
+                 [](Manifest& m, double v) { m.sao.intensity = v; });
   sub->add_option("--simd", a->simd, "auto | scalar | sse4 | avx2 | avx3 (default auto)");
   sub->add_option("--implementation", a->implementation, "simd | scalar-twin (the plain C++ twin; default simd)");
   sub->add_option("--seed", a->seed, "Seed of the rotation/jitter pattern (default 1)");
@@ -93,55 +133,15 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--repeats,--repeat", a->repeat,
                   "Timed runs after one untimed warm-up (median and spread in the JSON; default 1)")
       ->check(CLI::Range(1, 1000));
-  sub->callback([a, &global, &run, oDirections, oSteps, oRadius, oMaxPx, oBias, oFalloff, oRes, oBlurR, oBlurS,
-                 oNormals, oTangent, oPattern, oOff, oMethod, oThickness, oSectors, oSamples, oTurns, oSaoBias,
-                 oIntensity] {
+  sub->callback([a, overlay, &global, &run] {
     run = [=, &global] {
       const SsaoMethod method = ParseOption("--method", [&] { return ParseSsaoMethod(a->method); });
-      HbaoSettings s;
-      if (method != SsaoMethod::kHbao) {
-        s.method = method;
-        s.falloff = Falloff{};  // only HBAO has a falloff option
-      }
-      // Where R comes from: it sets the scale of everything, so it is never silently 1.
-      std::string radiusFrom;
-      // Manifest defaults first ("ao" supplies radius, falloff and bias unless "hbao" overrides).
-      if (!a->manifest.empty()) {
-        const Manifest m = LoadManifest(a->manifest);
-        s = MethodSettingsFromManifest(m, method, s.radiusWorld);
-        const bool fromSection = method == SsaoMethod::kHbao          ? bool(m.hbao.radius)
-                                 : method == SsaoMethod::kGtao        ? bool(m.gtao.common.radius)
-                                 : method == SsaoMethod::kGtaoBitmask ? bool(m.gtaoBitmask.common.radius)
-                                                                      : bool(m.sao.common.radius);
-        if (fromSection || m.ao.radius) radiusFrom = "manifest";
-      }
-      if (oDirections->count()) s.directions = a->directions;
-      if (oSteps->count()) s.steps = a->steps;
-      if (oRadius->count()) {
-        s.radiusWorld = a->radius;
-        radiusFrom = "command line";
-      }
-      if (oMaxPx->count()) s.maxRadiusPx = a->maxRadiusPx;
-      if (oBias->count()) s.angleBiasRad = a->angleBiasDeg * kPi / 180.0;
-      if (oFalloff->count()) s.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); });
-      if (oRes->count()) s.resolution = ParseOption("--resolution", [&] { return ParseHbaoResolution(a->resolution); });
-      if (oBlurR->count()) s.blurRadius = a->blurRadius;
-      if (oBlurS->count()) s.blurSharpness = a->blurSharpness;
-      if (oNormals->count()) s.normals = ParseOption("--normals", [&] { return ParseHbaoNormals(a->normals); });
-      if (oTangent->count()) s.tangent = ParseOption("--tangent", [&] { return ParseHbaoTangent(a->tangent); });
-      if (oPattern->count()) s.patternSize = ParseOption("--pattern", [&] { return ParseHbaoPattern(a->pattern); });
-      if (oOff->count()) s.offscreen = ParseOption("--offscreen", [&] { return ParseHbaoOffscreen(a->offscreen); });
-      if (oThickness->count())
-        s.gtao.thicknessWorld =
-            ParseOption("--thickness", [&] { return ParseRadiusText(a->thickness, "--thickness"); });
-      if (oSectors->count()) s.gtao.sectors = a->sectors;
-      if (oSamples->count()) s.sao.samples = a->samples;
-      if (oTurns->count()) s.sao.spiralTurns = a->spiralTurns;
-      if (oSaoBias->count()) s.sao.bias = a->saoBias;
-      if (oIntensity->count()) s.sao.intensity = a->intensity;
-      const bool gtaoOnly = oThickness->count() || oSectors->count();
-      const bool saoOnly = oSamples->count() || oTurns->count() || oSaoBias->count() || oIntensity->count();
-      if ((oBias->count() || oFalloff->count()) && method != SsaoMethod::kHbao)
+      const ManifestOverlay& options = *overlay;
+      options.Check();
+      const bool gtaoOnly = options.Given("--thickness") || options.Given("--sectors");
+      const bool saoOnly = options.Given("--samples") || options.Given("--spiral-turns") ||
+                           options.Given("--sao-bias") || options.Given("--intensity");
+      if ((options.Given("--angle-bias-deg") || options.Given("--falloff")) && method != SsaoMethod::kHbao)
         throw UsageError(
             "--angle-bias-deg and --falloff are options of --method hbao: only HBAO takes an angle bias "
             "and a falloff");
@@ -149,6 +149,13 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         throw UsageError("--thickness and --sectors are options of --method gtao-bitmask");
       if (saoOnly && method != SsaoMethod::kSao)
         throw UsageError("--samples, --spiral-turns, --sao-bias and --intensity are options of --method sao");
+      // Defaults < the manifest's ao and method sections (--manifest) < the options, all in one
+      // manifest. Where R comes from: it sets the scale of everything, so it is never silently 1.
+      Manifest m = a->manifest.empty() ? Manifest{} : LoadManifest(a->manifest);
+      std::string radiusFrom = MethodSection(m, method).radius || m.ao.radius ? "manifest" : "";
+      options.ApplyTo(m);
+      if (options.Given("--radius")) radiusFrom = "command line";
+      HbaoSettings s = MethodSettingsFromManifest(m, method, HbaoSettings{}.radiusWorld);
       s.patternSeed = a->seed;
       if (a->implementation == "scalar-twin")
         s.implementation = HbaoImplementation::kScalarTwin;

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <optional>
 
-#include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/core/exr_io.h"
 #include "ao/core/manifest.h"
@@ -22,6 +21,7 @@
 #include "ao/reference/reference.h"
 #include "cli.h"
 #include "commands.h"
+#include "overlay.h"
 #include "settings.h"
 
 namespace ao::cli {
@@ -29,13 +29,10 @@ namespace ao::cli {
 namespace {
 
 struct ReferenceArgs {
-  std::string scene, out, resolution, definition, radius, falloff, weighting, normals, debugPixel, sampler,
-      falloffQuery;
+  std::string scene, out, debugPixel, sampler, falloffQuery;
   std::string occluders = "scene";
   int guardBand = 0;
-  double angleBiasDeg = 0.0, spread = 0.8, falloffExponent = 1.0, stderrTarget = 0.0, timeBudgetS = 0.0;
-  std::int64_t spp = 1024, minSpp = 0;
-  std::uint64_t seed = 1;
+  std::int64_t minSpp = 0;
   int replicates = 8, batch = 64;
 };
 
@@ -51,6 +48,7 @@ std::array<int, 2> ParsePixel(const std::string& text) {
 
 void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   auto a = std::make_shared<ReferenceArgs>();
+  auto overlay = std::make_shared<ManifestOverlay>();
   CLI::App* sub =
       app.add_subcommand("reference", "Ray-trace the AO ground truth of SCENE (EXR channels Y, stderr, spp)");
   sub->add_option("SCENE", a->scene,
@@ -58,25 +56,40 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                   "--occluders depth-layer: the depth-layer truth of its own depth)")
       ->required();
   auto* oOut = sub->add_option("--out", a->out, "Output EXR (Y = accessibility, stderr, spp)");
-  sub->add_option("--resolution", a->resolution, "WxH, overriding the manifest");
-  auto* oDef = sub->add_option("--definition", a->definition,
-                               "hbao | cosine | mentalray | custom (default: the manifest's definition, else hbao)");
-  auto* oRadius = sub->add_option("--radius", a->radius,
-                                  "AO radius R in world units, or inf (default: manifest, else the scene's)");
-  auto* oFalloff =
-      sub->add_option("--falloff", a->falloff, "none | quadratic | linear | power:p (overrides the definition)");
-  auto* oWeighting = sub->add_option("--weighting", a->weighting, "uniform | cosine (overrides the definition)");
-  auto* oBias = sub->add_option("--angle-bias-deg", a->angleBiasDeg, "Angle bias in degrees, [0, 90)");
-  auto* oNormals = sub->add_option("--normals", a->normals, "geometric | shading (default geometric)");
-  auto* oSpread = sub->add_option("--spread", a->spread, "mentalray: spread in (0, 1] (default 0.8)");
-  auto* oExp =
-      sub->add_option("--falloff-exponent", a->falloffExponent, "mentalray: falloff exponent p > 0 (default 1)");
-  auto* oSpp = sub->add_option("--spp", a->spp, "Samples per pixel: the count, or the cap when adaptive (default 1024)")
-                   ->check(CLI::Range(std::int64_t(1), (std::int64_t(1) << 31) - 1));
-  auto* oTarget =
-      sub->add_option("--stderr-target", a->stderrTarget, "Adaptive: per-pixel standard-error target (0 = off)");
-  auto* oBudget = sub->add_option("--time-budget", a->timeBudgetS, "Seconds; no new round starts after it (0 = none)");
-  auto* oSeed = sub->add_option("--seed", a->seed, "Seed of the Owen scrambles (default 1)");
+  // The options with a manifest key lay over the manifest (overlay.h) and follow its rules
+  // (README, "AO definitions"): --falloff under --definition cosine is refused as ao.falloff is.
+  AddSceneOverlays(*overlay, sub);
+  overlay->Add<std::string>(
+      sub, "--definition", {"ao.definition"},
+      "hbao | cosine | mentalray | custom (default: the manifest's definition, else hbao)",
+      [](Manifest& m, const std::string& v) {
+        if (v != "hbao" && v != "cosine" && v != "mentalray" && v != "custom")
+          throw UsageError(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", v));
+        m.ao.definition = v;
+      });
+  overlay->Add<std::string>(sub, "--falloff", {"ao.falloff"}, "none | quadratic | linear | power:p (ao.falloff)",
+                            [](Manifest& m, const std::string& v) {
+                              Falloff::Parse(v);
+                              m.ao.falloff = v;
+                            });
+  overlay->Add<std::string>(sub, "--weighting", {"ao.weighting"}, "uniform | cosine (ao.weighting)",
+                            [](Manifest& m, const std::string& v) {
+                              ParseWeighting(v);
+                              m.ao.weighting = v;
+                            });
+  overlay->Add<double>(sub, "--angle-bias-deg", {"ao.angle_bias_deg"}, "Angle bias in degrees, [0, 90)",
+                       [](Manifest& m, double v) { m.ao.angleBiasDeg = v; });
+  overlay->Add<std::string>(sub, "--normals", {"ao.normals"}, "geometric | shading (default geometric)",
+                            [](Manifest& m, const std::string& v) {
+                              ParseNormalSource(v);
+                              m.ao.normals = v;
+                            });
+  overlay->Add<double>(sub, "--spread", {"ao.spread"}, "mentalray, custom: spread in (0, 1] (default 0.8)",
+                       [](Manifest& m, double v) { m.ao.spread = v; });
+  overlay->Add<double>(sub, "--falloff-exponent", {"ao.falloff_exponent"},
+                       "mentalray, custom: falloff exponent p > 0 (default 1)",
+                       [](Manifest& m, double v) { m.ao.falloffExponent = v; });
+  AddReferenceOverlays(*overlay, sub);
   sub->add_option("--replicates", a->replicates, "Independent scrambles per pixel for the error bars (default 8)");
   sub->add_option("--batch", a->batch, "Samples per pixel per adaptive round, a multiple of --replicates (default 64)");
   sub->add_option("--min-spp", a->minSpp, "Adaptive: the pilot's minimum samples per pixel (default: one batch)");
@@ -91,14 +104,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
   sub->add_option("--falloff-query", a->falloffQuery,
                   "intersect (the falloff of the hit distance, default) | occlusion (a random distance per ray)");
   sub->add_option("--debug-pixel", a->debugPixel, "x,y: recompute one pixel and print its estimate and error");
-  sub->callback([a, &global, &run, oOut, oDef, oRadius, oFalloff, oWeighting, oBias, oNormals, oSpread, oExp, oSpp,
-                 oTarget, oBudget, oSeed] {
+  sub->callback([a, overlay, &global, &run, oOut] {
     run = [=, &global] {
       if (a->debugPixel.empty() && !oOut->count())
         throw UsageError("reference: --out FILE.exr is required (or --debug-pixel x,y)");
+      overlay->Check();  // a malformed option is a usage error before any input is read
       const double t0 = NowMs();
-      std::optional<std::array<int, 2>> res;
-      if (!a->resolution.empty()) res = ParseOption("--resolution", [&] { return ParseResolution(a->resolution); });
       // An engine's own G-buffer (an EXR): its depth layer is the only scene there is.
       const bool engine = std::filesystem::path(a->scene).extension() == ".exr";
       std::optional<GBuffer> engineGBuffer;
@@ -108,21 +119,23 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
           throw UsageError(fmt::format("{}: a G-buffer has no scene to trace; use --occluders depth-layer", a->scene));
         if (a->guardBand > 0)
           throw UsageError(fmt::format("{}: --guard-band needs the scene to render the band", a->scene));
-        if (!a->resolution.empty())
+        if (overlay->Given("--resolution"))
           throw UsageError(fmt::format("{}: --resolution does not apply to a G-buffer", a->scene));
         engineGBuffer = ReadGBuffer(a->scene);
-        if (!oRadius->count() && !engineGBuffer->aoRadiusWorld)
+        if (!overlay->Given("--radius") && !engineGBuffer->aoRadiusWorld)
           throw Error(
               fmt::format("{}: the G-buffer records no AO radius (aoval:aoRadius); pass --radius R in its "
                           "world units",
                           a->scene));
         resolved.camera = engineGBuffer->camera;
         resolved.scene.source = a->scene;
-        resolved.defaultRadiusWorld =
-            oRadius->count() ? ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); })
-                             : *engineGBuffer->aoRadiusWorld;
+        // No manifest: the options lay over an empty one; the radius is --radius's, else recorded.
+        overlay->ApplyTo(resolved.manifest);
+        resolved.defaultRadiusWorld = resolved.manifest.ao.radius.value_or(engineGBuffer->aoRadiusWorld.value_or(1.0));
       } else {
-        resolved = ResolveScene(ManifestFromArgument(a->scene), res);
+        Manifest withOptions = ManifestFromArgument(a->scene);
+        overlay->ApplyTo(withOptions);
+        resolved = ResolveScene(withOptions, std::nullopt);
       }
       const Manifest& m = resolved.manifest;
       // Primary hits (~16 floats), per-pixel sampler state and error bars, the AO image with
@@ -130,37 +143,12 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       CheckMemory(64.0 * 4.0 * double(resolved.camera.width) * double(resolved.camera.height),
                   fmt::format("{}: {}x{} reference", a->scene, resolved.camera.width, resolved.camera.height));
 
-      // Definition: the named preset for this manifest (settings.h, shared with aoval run and
-      // aoval sweep), then explicit options.
-      // --definition replaces ao.definition; the other ao keys must still suit it (CheckAoKeys).
-      const std::string defName = oDef->count() ? a->definition : ManifestDefinitionName(m);
-      if (oDef->count() && defName != "hbao" && defName != "cosine" && defName != "mentalray" && defName != "custom")
-        throw UsageError(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", defName));
-      if ((oSpread->count() || oExp->count()) && defName != "mentalray" && defName != "custom")
-        throw Error(fmt::format(
-            "reference: --spread and --falloff-exponent apply to definitions mentalray and custom, not {}", defName));
-      Manifest withOptions = m;
-      if (oSpread->count()) withOptions.ao.spread = a->spread;
-      if (oExp->count()) withOptions.ao.falloffExponent = a->falloffExponent;
-      AoDefinition def = DefinitionFromManifest(withOptions, defName, resolved.defaultRadiusWorld,
-                                                oDef->count() ? "--definition" : "");
-      if (oRadius->count())
-        def.radiusWorld = ParseOption("--radius", [&] { return ParseRadiusText(a->radius, "--radius"); });
-      bool overridden = false;
-      if (oFalloff->count())
-        def.falloff = ParseOption("--falloff", [&] { return Falloff::Parse(a->falloff); }), overridden = true;
-      if (oWeighting->count())
-        def.weighting = ParseOption("--weighting", [&] { return ParseWeighting(a->weighting); }), overridden = true;
-      if (oBias->count()) def.angleBiasRad = a->angleBiasDeg * kPi / 180.0, overridden = defName != "hbao";
-      if (oNormals->count()) def.normals = ParseOption("--normals", [&] { return ParseNormalSource(a->normals); });
-      def.Validate();
-
-      ReferenceSettings s;
-      s.definition = def;
-      s.spp = oSpp->count() ? a->spp : m.reference.spp.value_or(1024);
-      s.stderrTarget = oTarget->count() ? a->stderrTarget : m.reference.stderrTarget.value_or(0.0);
-      s.timeBudgetS = oBudget->count() ? a->timeBudgetS : m.reference.timeBudgetS.value_or(0.0);
-      s.seed = oSeed->count() ? a->seed : m.reference.seed.value_or(1);
+      // Definition and sampling: the manifest's, options included (settings.h, shared with aoval
+      // run and aoval sweep); --definition replaces ao.definition and the other ao keys must suit it.
+      const std::string finalName = ManifestDefinitionName(m);
+      const AoDefinition def = DefinitionFromManifest(m, finalName, resolved.defaultRadiusWorld,
+                                                      overlay->Given("--definition") ? "--definition" : "");
+      ReferenceSettings s = ReferenceSettingsFromManifest(m, def);
       s.replicates = a->replicates;
       s.batchSpp = a->batch;
       s.minSpp = a->minSpp;
@@ -190,7 +178,6 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       const double tBuild = NowMs();
       const Camera& cam = resolved.camera;
       const int threads = global.threads > 0 ? global.threads : DefaultThreadCount();
-      const std::string finalName = overridden ? "custom" : defName;
 
       nlohmann::json rec = NewRunRecord("reference");
       rec["scene"] = a->scene;

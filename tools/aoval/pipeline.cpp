@@ -169,7 +169,7 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
   if (!o.baseline.empty()) RequireInput(o.baseline);
 
   // Every method's settings first, so a bad one fails before any work.
-  const std::vector<SsaoMethod> methodList = o.methods.empty() ? MethodsFromManifest(m) : o.methods;
+  const std::vector<SsaoMethod> methodList = MethodsFromManifest(m);
   std::vector<MethodRun> methods;
   for (SsaoMethod mth : methodList) {
     MethodRun& r = methods.emplace_back();

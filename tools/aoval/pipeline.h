@@ -16,15 +16,14 @@
 namespace ao::cli {
 
 struct PipelineOptions {
-  std::string sceneArgument;        // as given (recorded; names the scene in messages)
-  std::string out;                  // results folder
-  std::string baseline;             // "" = no regression gate
-  std::string simd = "auto";        // SelectSimdTarget's name
-  std::string jsonPath;             // "" = no copy of run.json elsewhere
-  std::vector<SsaoMethod> methods;  // empty: the manifest's (MethodsFromManifest)
-  int repeats = 5;                  // timed runs of each method after one warm-up
-  bool budget = true;               // the error budget (depth-layer truths, method variants)
-  int threads = 0;                  // recorded; the caller sets the thread limit
+  std::string sceneArgument;  // as given (recorded; names the scene in messages)
+  std::string out;            // results folder
+  std::string baseline;       // "" = no regression gate
+  std::string simd = "auto";  // SelectSimdTarget's name
+  std::string jsonPath;       // "" = no copy of run.json elsewhere
+  int repeats = 5;            // timed runs of each method after one warm-up
+  bool budget = true;         // the error budget (depth-layer truths, method variants)
+  int threads = 0;            // recorded; the caller sets the thread limit
 };
 
 // Runs the pipeline on `scene` (its manifest already carries every command-line overlay) and

@@ -80,13 +80,27 @@ std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* opt
   return out;
 }
 
+const HbaoSpec& MethodSection(const Manifest& m, SsaoMethod method) {
+  switch (method) {
+    case SsaoMethod::kGtao:
+      return m.gtao.common;
+    case SsaoMethod::kGtaoBitmask:
+      return m.gtaoBitmask.common;
+    case SsaoMethod::kSao:
+      return m.sao.common;
+    case SsaoMethod::kHbao:
+      break;
+  }
+  return m.hbao;
+}
+
 HbaoSettings MethodSettingsFromManifest(const Manifest& m, SsaoMethod method, double sceneDefaultRadius) {
   HbaoSettings s = HbaoSettingsFromManifest(m, sceneDefaultRadius);
   if (method == SsaoMethod::kHbao) return s;
   const MethodSpec& spec = method == SsaoMethod::kGtao          ? m.gtao
                            : method == SsaoMethod::kGtaoBitmask ? m.gtaoBitmask
                                                                 : m.sao;
-  const HbaoSpec& h = spec.common;
+  const HbaoSpec& h = MethodSection(m, method);
   s.method = method;
   s.angleBiasRad = 0.0;
   s.falloff = Falloff{};

@@ -26,6 +26,8 @@ HbaoSettings HbaoSettingsFromManifest(const Manifest& m, double sceneDefaultRadi
 std::vector<SsaoMethod> MethodsFromManifest(const Manifest& m);
 // Parses "hbao,gtao,..." or "all" (every method); throws ao::UsageError naming `option`.
 std::vector<SsaoMethod> ParseMethodList(const std::string& text, const char* option);
+// The section holding `method`'s pipeline keys: hbao, gtao, gtao_bitmask or sao.
+const HbaoSpec& MethodSection(const Manifest& m, SsaoMethod method);
 // Settings of `method`: HBAO's are HbaoSettingsFromManifest's; the others start from HBAO's shared
 // pipeline keys (resolution, blur, pattern, off-screen policy, max radius, directions and steps),
 // take no angle bias and no falloff, radius gtao.radius (etc.), else ao.radius, else the scene's

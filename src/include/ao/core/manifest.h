@@ -102,6 +102,9 @@ struct Manifest {
   std::vector<std::string> methods;
   MethodSpec gtao, gtaoBitmask, sao;
   EffectsSpec effects;
+  // Keys a command-line option replaced ("ao.falloff" -> "--falloff"; tools/aoval/overlay.h), so
+  // a refusal names the option rather than the file.
+  std::map<std::string, std::string> setBy;
 };
 
 // The manifest's AO definition (README, "AO definitions"): ao.definition when given. Without it,
