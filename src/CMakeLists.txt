@@ -32,6 +32,8 @@ add_library(ao_core STATIC
   scene.cpp
   texture_loader.cpp
 )
+# Unity batches of eight files: fmt's and nlohmann::json's templates compile once a batch.
+set_target_properties(ao_core PROPERTIES UNITY_BUILD ON)
 target_include_directories(ao_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(ao_core PUBLIC GLM_FORCE_XYZW_ONLY
   PRIVATE AO_VERSION="${PROJECT_VERSION}" AO_BUILD_TYPE="${CMAKE_BUILD_TYPE}"

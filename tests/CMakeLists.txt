@@ -6,20 +6,40 @@ if(AO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# ao_add_gtest(NAME KIND kind SOURCES ... LIBS ...)
+# ao_add_gtest(NAME KIND kind [SLOW filter] [NO_LEAK_CHECK] [NO_UNITY] SOURCES ... LIBS ...)
+# One executable per module and kind, its sources compiled as one translation unit (a unity
+# build): GoogleTest's and nlohmann::json's templates then compile once per executable, not once
+# per file, which is most of a test file's build time. NO_UNITY: for Highway's foreach_target
+# sources, which include themselves once per SIMD target. KIND: the label of every case (unit, simd, determinism, statistical, golden, e2e: starts
+# processes). SLOW: the cases matching this gtest filter ("Suite.Case:Other.*") also get the label
+# `slow`: a second or more each on the release build, so `ctest -LE slow` is the quick loop.
 # NO_LEAK_CHECK: under ASan, these tests run without LeakSanitizer (AddressSanitizer and UBSan
 # stay on). For the tests that decode PNGs through the OpenImageIO module: at exit LSan's tracer
 # crashes (signal 11) scanning the dlopen()ed OpenImageIO and its threads, after the tests passed.
 function(ao_add_gtest name)
-  cmake_parse_arguments(ARG "NO_LEAK_CHECK" "KIND" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_LEAK_CHECK;NO_UNITY" "KIND;SLOW" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  if(NOT ARG_NO_UNITY)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ao_test_support GTest::gtest GTest::gtest_main GTest::gmock)
+  set(env "")
   if(ARG_NO_LEAK_CHECK AND AO_SANITIZE)
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS ${ARG_KIND} ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    set(env ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  if(ARG_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SLOW}"
+      PROPERTIES LABELS ${ARG_KIND} ${env})
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SLOW}"
+      TEST_LIST ${name}_slow PROPERTIES LABELS ${ARG_KIND} ${env})
+    # A list of labels cannot pass through gtest_discover_tests' PROPERTIES, so a script that ctest
+    # reads after the discovery's own sets both on the cases it listed.
+    set(labels "${CMAKE_CURRENT_BINARY_DIR}/${name}_slow_labels.cmake")
+    file(WRITE "${labels}" "if(${name}_slow)\n  set_tests_properties(\${${name}_slow} PROPERTIES LABELS \"${ARG_KIND};slow\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels}")
   else()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS ${ARG_KIND})
+      PROPERTIES LABELS ${ARG_KIND} ${env})
   endif()
 endfunction()
 

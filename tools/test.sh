@@ -17,15 +17,11 @@ if [[ ${AOVAL_FUZZ:-0} == 1 ]]; then
   echo "== aoval: fuzzing" >&2
   tools/fuzz.sh
 fi
-# Under ASan + UBSan, the CLI suites that start one process per bad input (hundreds of runs, each
-# paying the sanitized start-up of ~260 shared libraries) are left to the ci preset: they check
-# messages and exit codes, which do not differ between the builds, and the fuzzers run the same
-# parsers under ASan. The CLI tests that run the pipeline stay. (They now run in-process, so they
-# are cheap; they stay excluded until OpenImageIO's known PNG-reader leak, suppressed for the
-# fuzzers in tests/fuzz/lsan.supp, is suppressed for the test processes too.) The Chromium
-# test of report.html runs in the ci preset only: the browser is not instrumented, and the report
-# it renders is the one the ci preset's tests already check.
-asan_exclude='^(ReportChromium\..*|CliBadInput\.(Manifests|SweepConfigs|BaselinesAndMetrics|GltfInvalidFolder|SceneArguments|MalformedModels)|CliBadExr\.GBuffersAreRefusedWithFileChannelAndPixel|CliUsage\.UsageErrorsExitTwoAndWriteNothing)$'
+# The Chromium test of report.html runs in the ci preset only: the browser is not instrumented,
+# and the report it renders is the one the ci preset's tests already check. Everything else runs
+# under ASan + UBSan too (the CLI's bad-input suites in-process, without LeakSanitizer: see
+# NO_LEAK_CHECK in tests/CMakeLists.txt).
+asan_exclude='^ReportChromium\..*$'
 for preset in $presets; do
   echo "== aoval: configure, build and test with preset '$preset'" >&2
   cmake --preset "$preset" >/dev/null

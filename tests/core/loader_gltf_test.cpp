@@ -441,17 +441,6 @@ TEST(LoaderGltf, DoubleSidedAndOpaqueMaterialsNeedNoTexture) {
 }
 
 // Expects LoadGltf(path) to throw ao::Error whose message has the file name and `what`.
-void ExpectRefused(const std::string& path, const std::string& what) {
-  try {
-    LoadGltf(path);
-    ADD_FAILURE() << path << " loaded, expected an error containing '" << what << "'";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(std::filesystem::path(path).filename().string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find(what), std::string::npos) << msg;
-  }
-}
-
 TEST(LoaderGltf, RefusesWhatItCannotHandle) {
   const std::string dir = test::ScratchDir("loader_gltf_refused");
   auto base = [] {
@@ -464,12 +453,12 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
     GltfBuilder b = base();
     b.Doc()["extensionsUsed"] = {"KHR_draco_mesh_compression"};
     b.Doc()["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-    ExpectRefused(b.WriteGltf(dir + "/draco.gltf"), "KHR_draco_mesh_compression");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/draco.gltf"), "KHR_draco_mesh_compression");
   }
   {
     GltfBuilder b = base();
     b.Doc()["extensionsRequired"] = {"EXT_meshopt_compression"};
-    ExpectRefused(b.WriteGltf(dir + "/meshopt.gltf"), "unsupported extension EXT_meshopt_compression");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/meshopt.gltf"), "unsupported extension EXT_meshopt_compression");
   }
   {
     GltfBuilder b = base();
@@ -477,59 +466,59 @@ TEST(LoaderGltf, RefusesWhatItCannotHandle) {
     const int val = b.View(std::vector<float>{5, 6, 7});
     b.Doc()["accessors"][0]["sparse"] = {
         {"count", 1}, {"indices", {{"bufferView", idx}, {"componentType", kUByte}}}, {"values", {{"bufferView", val}}}};
-    ExpectRefused(b.WriteGltf(dir + "/sparse.gltf"), "sparse index 9 out of range (4 elements)");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/sparse.gltf"), "sparse index 9 out of range (4 elements)");
   }
   {
     GltfBuilder b;
     const int pos = b.Vec3(kQuad);
     b.Mesh({{{"attributes", {{"POSITION", pos}}}, {"mode", 0}}, {{"attributes", {{"POSITION", pos}}}, {"mode", 1}}});
     b.SceneRoots({b.Node({{"mesh", 0}})});
-    ExpectRefused(b.WriteGltf(dir + "/points.gltf"), "has no triangles");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/points.gltf"), "has no triangles");
   }
   {
     GltfBuilder b;
     const int pos = b.Vec3(kQuad);
     b.Mesh({{{"attributes", {{"POSITION", pos}, {"NORMAL", b.Vec3({0, 0, 1, 0, 0, 1, 0, 0, 1})}}}, {"mode", 6}}});
     b.SceneRoots({b.Node({{"mesh", 0}})});
-    ExpectRefused(b.WriteGltf(dir + "/counts.gltf"), "NORMAL has 3 elements, POSITION has 4");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/counts.gltf"), "NORMAL has 3 elements, POSITION has 4");
   }
   {
     GltfBuilder b = base();
     b.Doc()["accessors"][0]["count"] = 5;  // one element past the buffer view
-    ExpectRefused(b.WriteGltf(dir + "/range.gltf"),
-                  "5 elements of 12 bytes from byte 0 do not fit in bufferViews[0] (48 bytes)");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/range.gltf"),
+                             "5 elements of 12 bytes from byte 0 do not fit in bufferViews[0] (48 bytes)");
   }
   {
     GltfBuilder b = base();
     b.Doc()["nodes"][0]["children"] = {1};
     b.Node({{"children", {2}}});
     b.Node({{"children", {0}}});
-    ExpectRefused(b.WriteGltf(dir + "/cycle.gltf"), "nodes[0]: recursive node hierarchy");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/cycle.gltf"), "nodes[0]: recursive node hierarchy");
   }
   {
     GltfBuilder b = base();
     const std::vector<float> nan = {0, 0, 0, std::nanf(""), 0, 0, 1, 1, 0};
     b.Doc()["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = b.Vec3(nan);
-    ExpectRefused(b.WriteGlb(dir + "/nan.glb"), "meshes[0].primitives[0]: POSITION[1]");
+    test::ExpectModelRefused(b.WriteGlb(dir + "/nan.glb"), "meshes[0].primitives[0]: POSITION[1]");
   }
   {
     GltfBuilder b = MaskModel(dir + "/absent.png", ImageSource::kFile);
-    ExpectRefused(b.WriteGltf(dir + "/mask_missing.gltf"), "images[0]: image 'absent.png' is missing");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/mask_missing.gltf"), "images[0]: image 'absent.png' is missing");
   }
   {
     const std::string png = dir + "/m.png";
     WriteMaskPng(png);
     GltfBuilder b = MaskModel(png, ImageSource::kFile);
     b.Doc()["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = 2;
-    ExpectRefused(b.WriteGltf(dir + "/mask_set.gltf"), "masks with TEXCOORD_2, which the primitive lacks");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/mask_set.gltf"), "masks with TEXCOORD_2, which the primitive lacks");
   }
   {
     GltfBuilder b = base();
     b.Doc()["accessors"][0].erase("bufferView");  // all zeros, per the spec
     b.Doc()["accessors"][0]["count"] = std::size_t(1) << 30;
-    ExpectRefused(b.WriteGltf(dir + "/zeros.gltf"), "elements without a bufferView exceed the limit");
+    test::ExpectModelRefused(b.WriteGltf(dir + "/zeros.gltf"), "elements without a bufferView exceed the limit");
   }
-  ExpectRefused(dir + "/does_not_exist.gltf", "cannot open");
+  test::ExpectModelRefused(dir + "/does_not_exist.gltf", "cannot open");
 }
 
 TEST(LoaderGltf, SparseAccessorsOverrideTheirBase) {

@@ -124,46 +124,35 @@ TEST(LoaderObj, MaterialSplitCompactionAndMask) {
   EXPECT_EQ(LoadModel(dir + "/model.obj").TriangleCount(), 4u);
 }
 
-void ExpectRefused(const std::string& path, const std::string& what) {
-  try {
-    LoadObj(path);
-    ADD_FAILURE() << path << " loaded, expected an error containing '" << what << "'";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(std::filesystem::path(path).filename().string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find(what), std::string::npos) << msg;
-  }
-}
-
 TEST(LoaderObj, RefusesWhatItCannotHandle) {
   const std::string dir = test::ScratchDir("loader_obj_refused");
-  ExpectRefused(dir + "/absent.obj", "file not found");
+  test::ExpectModelRefused(dir + "/absent.obj", "file not found");
   WriteText(dir + "/range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
-  ExpectRefused(dir + "/range.obj", "vertex 9 out of range (3 vertices)");
+  test::ExpectModelRefused(dir + "/range.obj", "vertex 9 out of range (3 vertices)");
   WriteText(dir + "/nrange.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n");
-  ExpectRefused(dir + "/nrange.obj", "normal 2 out of range (1 normals)");
+  test::ExpectModelRefused(dir + "/nrange.obj", "normal 2 out of range (1 normals)");
   WriteText(dir + "/inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n");
-  ExpectRefused(dir + "/inf.obj", "vertex 2 is not finite");
+  test::ExpectModelRefused(dir + "/inf.obj", "vertex 2 is not finite");
   // tinyobjloader would read these words as 0: refused with their line.
   WriteText(dir + "/nan.obj", "v 0 0 0\nv 1 0 0\n# a comment: nan here is fine\nv 0 nan 0\nf 1 2 3\n");
-  ExpectRefused(dir + "/nan.obj", "nan.obj:4: v value 'nan' is not a finite number");
+  test::ExpectModelRefused(dir + "/nan.obj", "nan.obj:4: v value 'nan' is not a finite number");
   WriteText(dir + "/infword.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 -inf\nf 1//1 2//1 3//1\n");
-  ExpectRefused(dir + "/infword.obj", "infword.obj:4: vn value '-inf' is not a finite number");
+  test::ExpectModelRefused(dir + "/infword.obj", "infword.obj:4: vn value '-inf' is not a finite number");
   WriteText(dir + "/word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.5 x\nf 1/1 2/1 3/1\n");
-  ExpectRefused(dir + "/word.obj", "word.obj:4: vt value 'x' is not a finite number");
+  test::ExpectModelRefused(dir + "/word.obj", "word.obj:4: vt value 'x' is not a finite number");
   WriteText(dir + "/empty.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n");
-  ExpectRefused(dir + "/empty.obj", "no triangles");
+  test::ExpectModelRefused(dir + "/empty.obj", "no triangles");
   WriteText(dir + "/nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  ExpectRefused(dir + "/nomtl.obj", "gone.mtl not found");
+  test::ExpectModelRefused(dir + "/nomtl.obj", "gone.mtl not found");
   WriteText(dir + "/notex.obj", "mtllib notex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl m\nf 1/1 2/1 3/1\n");
   WriteText(dir + "/notex.mtl", "newmtl m\nmap_d missing.png\n");
-  ExpectRefused(dir + "/notex.obj", "missing.png");
+  test::ExpectModelRefused(dir + "/notex.obj", "missing.png");
   WriteText(dir + "/novt.obj", "mtllib novt.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n");
   WriteText(dir + "/novt.mtl", "newmtl m\nmap_d m.png\n");
   WriteImage(dir + "/m.png", 2, 2, 4);
-  ExpectRefused(dir + "/novt.obj", "has no texture coordinates");
+  test::ExpectModelRefused(dir + "/novt.obj", "has no texture coordinates");
   WriteText(dir + "/zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n");
-  ExpectRefused(dir + "/zero.obj", "zero.obj");
+  test::ExpectModelRefused(dir + "/zero.obj", "zero.obj");
 }
 
 TEST(LoaderObj, ZeroNormalsAreReplaced) {

@@ -13,6 +13,7 @@
 
 #include "ao/core/constants.h"
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 
 namespace ao {
@@ -33,7 +34,7 @@ HbaoSettings GtaoSettingsFor(SsaoMethod method) {
   return s;
 }
 
-float MinValue(const Plane& p) { return *std::min_element(p.data.begin(), p.data.end()); }
+using test::MinValue;
 
 TEST(GtaoOpenPlane, ExactlyOneEverywhere) {
   // A tilted plane (normal (0.3, 1, 0.2), no dyadic angles) seen frontal-ish, oblique, grazing and

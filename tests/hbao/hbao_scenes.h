@@ -72,6 +72,12 @@ inline std::optional<AnalyticHit> HitPlane(const Ray& r, glm::dvec3 n, double of
   return AnalyticHit{t, n, id};
 }
 
+// A tilted plane through the origin, normal (0.3, 1, 0.2) normalised: no dyadic angles.
+inline Intersector TiltedPlane() {
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
+  return [n](const Ray& r) { return HitPlane(r, n, 0.0, 0); };
+}
+
 // A V-shaped valley along the world z axis with interior opening angle phi (rad), edge on the
 // z axis, opening towards +y: face A is x <= 0, face B is x >= 0, each rising at (pi - phi)/2.
 inline Intersector Crease(double phi) {

@@ -31,13 +31,9 @@ void ExpectFiniteUnit(const Plane& p, const char* what) {
     }
 }
 
-float MinValue(const Plane& p) { return *std::min_element(p.data.begin(), p.data.end()); }
+using test::MinValue;
 
-// A tilted plane through the origin, normal (0.3, 1, 0.2) normalised: no dyadic angles.
-test::Intersector TiltedPlane() {
-  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
-  return [n](const Ray& r) { return test::HitPlane(r, n, 0.0, 0); };
-}
+using test::TiltedPlane;
 
 TEST(HbaoOpenPlane, ExactlyOneEverywhere) {
   // Frontal-ish, oblique and grazing (the eye 0.17 above the plane, looking 20 units away) views.

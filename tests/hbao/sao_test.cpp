@@ -15,6 +15,7 @@
 #include "ao/core/constants.h"
 #include "ao/core/error.h"
 #include "ao/hbao/hbao.h"
+#include "hbao_checks.h"
 #include "hbao_scenes.h"
 
 namespace ao {
@@ -22,12 +23,7 @@ namespace {
 
 constexpr double kU = 0x1.0p-24;  // float unit roundoff
 
-Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h) {
-  Camera c = Camera::LookAt(eye, target, {0.0, 1.0, 0.0});
-  c.width = w;
-  c.height = h;
-  return c;
-}
+using test::Perspective;
 Camera Orthographic(glm::dvec3 eye, glm::dvec3 target, int w, int h, double height) {
   Camera c = Perspective(eye, target, w, h);
   c.projection = Projection::kOrthographic;
@@ -44,18 +40,14 @@ HbaoSettings SaoSettingsFor(int samples) {
   return s;
 }
 
-float MinValue(const Plane& p) { return *std::min_element(p.data.begin(), p.data.end()); }
+using test::MinValue;
 
 bool Geometry(const GBuffer& g, int x, int y) {
   const float z = g.depth(x, y);
   return z > 0.0f && std::isfinite(z) && g.id(x, y) >= 0;
 }
 
-// A tilted plane through the origin, normal (0.3, 1, 0.2) normalised: no dyadic angles.
-test::Intersector TiltedPlane() {
-  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
-  return [n](const Ray& r) { return test::HitPlane(r, n, 0.0, 0); };
-}
+using test::TiltedPlane;
 
 // The tilted plane with a sphere of radius rho half sunk into it below `target`'s foot point:
 // the control scene of the open-plane test (occlusion where the sphere meets the plane).

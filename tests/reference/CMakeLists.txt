@@ -1,12 +1,8 @@
 set_property(DIRECTORY PROPERTY LABELS reference)
-ao_add_gtest(reference_gbuffer_test KIND unit SOURCES gbuffer_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_unit_test KIND unit SLOW "GBuffer.SponzaLeavesChangeWhatPrimaryRaysSee"
+  SOURCES gbuffer_test.cpp sampling_test.cpp LIBS ao_reference)
 ao_add_gtest(reference_determinism_test KIND determinism SOURCES determinism_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_closed_form_test KIND statistical SOURCES closed_form_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_convergence_test KIND statistical SOURCES convergence_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_adaptive_test KIND statistical SOURCES adaptive_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_invariance_test KIND statistical SOURCES invariance_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_sampling_test KIND unit SOURCES sampling_test.cpp LIBS ao_core)
-ao_add_gtest(reference_definitions_test KIND statistical SOURCES definitions_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_sides_budget_test KIND statistical SOURCES sides_budget_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_big_triangle_test KIND statistical SOURCES big_triangle_test.cpp LIBS ao_reference)
-ao_add_gtest(reference_depth_layer_test KIND statistical SOURCES depth_layer_test.cpp LIBS ao_reference)
+ao_add_gtest(reference_statistical_test KIND statistical
+  SOURCES closed_form_test.cpp convergence_test.cpp adaptive_test.cpp invariance_test.cpp definitions_test.cpp
+    sides_budget_test.cpp big_triangle_test.cpp depth_layer_test.cpp
+  LIBS ao_reference)

@@ -17,7 +17,7 @@ namespace ao {
 namespace {
 
 constexpr double kTarget = 0.004;
-constexpr double kCreaseAngle = 73.0 * kPi / 180.0;  // non-dyadic: stratification cannot be exact by luck
+using test::kCreaseAngle;
 
 // A crease of interior angle kCreaseAngle along the z axis with faces of 1e6 units, two triangles
 // each: from every point of either face the other one fills the same half-space of directions, so

@@ -20,7 +20,7 @@ namespace {
 // Interior opening angle: acute, so that a ray origin lifted too far off a face near the edge ends
 // up behind the other face (an obtuse crease hides such offsets: every lift stays inside it), and
 // non-dyadic, so that stratified estimates cannot be exact by accident.
-constexpr double kCreaseAngle = 73.0 * kPi / 180.0;
+using test::kCreaseAngle;
 
 // The view's half-width: 1 unit, or L/1000 for small faces so that the unlimited-radius closed form
 // (infinite faces) holds to ~1e-3 (the faces' finite extent removes a solid angle ~ w/L).

@@ -19,7 +19,9 @@ using test::LookCamera;
 using test::RunReference;
 using test::Truth;
 
-constexpr int kW = 48, kH = 36;  // 1728 pixels: image-mean stderr ~1e-4..1e-3 at 256 spp
+using test::kH;
+using test::kW;
+using test::OnFloorNearCentre;
 
 ReferenceSettings Settings(Weighting w, double radius, Falloff::Kind falloff = Falloff::Kind::kNone,
                            double biasDeg = 0.0, std::int64_t spp = 256) {
@@ -50,11 +52,6 @@ Scene ParallelPlanes() {
   ceiling.material = 0;
   AddMesh(s, std::move(ceiling));
   return s;
-}
-
-std::optional<Truth> OnFloorNearCentre(const PrimaryHit& h, double value) {
-  if (h.instance != 0 || std::abs(h.position.x) > 1.5 || std::abs(h.position.z) > 1.5) return std::nullopt;
-  return Truth{value};
 }
 
 TEST(ClosedForm, ParallelPlane) {

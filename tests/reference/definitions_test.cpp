@@ -23,8 +23,10 @@ using test::LookCamera;
 using test::RunReference;
 using test::Truth;
 
-constexpr int kW = 48, kH = 36;            // 1728 pixels, as closed_form_test.cpp: image-mean stderr ~1e-4..1e-3
-constexpr double kHeight = 0.37;           // ceiling height; non-dyadic (DESIGN.md §5)
+using test::kH;
+using test::kHeight;
+using test::kW;
+using test::OnFloorNearCentre;
 constexpr std::uint64_t kSeed = 20240611;  // fixed before the first run
 
 // O for the parallel plane at height h, k = h/R < 1, a cone of half-angle alpha around the normal
@@ -64,14 +66,6 @@ double PlaneOcclusionQuadrature(Weighting w, double k, double p, double cosCone)
   for (int i = 1; i < kPanels; ++i) sum += (i % 2 == 1 ? 4.0 : 2.0) * g(lo + i * step);
   const double integral = sum * step / 3.0;
   return integral / (w == Weighting::kUniform ? 1.0 - cosCone : 1.0 - cosCone * cosCone);
-}
-
-// Floor pixels whose AO reach stays on the planes: |x|, |z| <= 1.5 with half-size 3 and R <= 1.3
-// (a ray reaching the ceiling within R travels sqrt(R^2 - h^2) < R sideways), no tessellation
-// allowance.
-std::optional<Truth> OnFloorNearCentre(const PrimaryHit& h, double value) {
-  if (h.instance != 0 || std::abs(h.position.x) > 1.5 || std::abs(h.position.z) > 1.5) return std::nullopt;
-  return Truth{value};
 }
 
 // Camera above the single-sided, downward-facing ceiling: primary rays cull its back and see the

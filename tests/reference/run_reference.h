@@ -36,6 +36,14 @@ struct Truth {
 };
 using TruthFn = std::function<std::optional<Truth>(const PrimaryHit&)>;
 
+// Floor pixels (instance 0) whose AO reach stays on planes of half-size 3: |x|, |z| <= 1.5 with
+// R <= 1.3 (a ray reaching the ceiling within R travels sqrt(R^2 - h^2) < R sideways), so no
+// tessellation allowance; their truth is `value`.
+inline std::optional<Truth> OnFloorNearCentre(const PrimaryHit& h, double value) {
+  if (h.instance != 0 || std::abs(h.position.x) > 1.5 || std::abs(h.position.z) > 1.5) return std::nullopt;
+  return Truth{value};
+}
+
 struct Comparison {
   int pixels = 0;
   double meanError = 0.0;   // mean of (A - truth) over compared pixels

@@ -17,8 +17,9 @@ using test::LookCamera;
 using test::RunReference;
 using test::Truth;
 
-constexpr int kW = 48, kH = 36;   // 1728 pixels, as closed_form_test.cpp
-constexpr double kHeight = 0.37;  // ceiling height; non-dyadic (DESIGN.md §5)
+using test::kH;
+using test::kHeight;
+using test::kW;
 constexpr double kRadius = 1.0;
 
 ReferenceSettings UniformSettings(std::int64_t spp) {

@@ -136,4 +136,11 @@ inline Camera LookCamera(glm::dvec3 eye, glm::dvec3 target, int w, int h, double
   return c;
 }
 
+// Shared by the closed-form tests. The image: 1728 pixels, so an image mean's standard error is
+// ~1e-4..1e-3 at 256 spp. The parallel planes' ceiling height and the crease's opening angle:
+// non-dyadic (DESIGN.md §5), so stratification cannot make a result exact by luck.
+inline constexpr int kW = 48, kH = 36;
+inline constexpr double kHeight = 0.37;
+inline constexpr double kCreaseAngle = 73.0 * kPi / 180.0;
+
 }  // namespace ao::test

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "support.h"
+
 namespace ao::report {
 namespace {
 
@@ -117,14 +119,7 @@ TEST(Metrics, NearestRankPercentile) {
   EXPECT_EQ(NearestRankPercentile(empty, 50), 0);
 }
 
-// Deterministic pseudo-random values in [0,1) (64-bit LCG, Knuth MMIX constants).
-struct Lcg {
-  std::uint64_t s;
-  double Next() {
-    s = s * 6364136223846793005ull + 1442695040888963407ull;
-    return double(s >> 11) * (1.0 / 9007199254740992.0);
-  }
-};
+using test::Lcg;
 
 Plane Pattern(int w, int h, std::uint64_t seed) {
   Plane p(w, h);

@@ -22,11 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::size_t CountOf(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
-  return n;
-}
+using test::CountOf;
 
 // Headless, no GPU, no first-run work, no background or component traffic, every connection sent
 // to a closed port and every host name unresolvable: a page that needs the network fails to load

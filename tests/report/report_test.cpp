@@ -118,11 +118,7 @@ std::string TagBalance(const std::string& html) {
   return stack.empty() ? "" : "unclosed <" + stack.back() + ">";
 }
 
-std::size_t CountOf(const std::string& s, const std::string& what) {
-  std::size_t n = 0, pos = 0;
-  while ((pos = s.find(what, pos)) != std::string::npos) ++n, pos += what.size();
-  return n;
-}
+using test::CountOf;
 
 TEST(Compare, WritesLayoutAndFiniteJson) {
   const std::string dir = test::ScratchDir("report_compare");

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "ao/report/report.h"
+#include "support.h"
 
 namespace ao::report {
 namespace {
@@ -72,20 +73,9 @@ Rect Frame(const std::string& svg) {
   return {x, y, x + std::stod(Attr(r, "width")), y + std::stod(Attr(r, "height"))};
 }
 
-std::size_t CountOf(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
-  return n;
-}
+using test::CountOf;
 
-// A fixed pseudo-random sequence (Knuth's MMIX LCG), so inputs are the same on every machine.
-struct Lcg {
-  std::uint64_t state;
-  double Next() {  // [0, 1)
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return double(state >> 11) * 0x1.0p-53;
-  }
-};
+using test::Lcg;
 
 TEST(Plot, SeriesStylesDiffer) {
   std::set<std::pair<std::string, std::string>> styles;

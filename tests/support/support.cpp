@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "ao/core/error.h"
 #include "ao/core/image_codec.h"
+#include "ao/core/loaders.h"
 
 namespace ao::test {
 
@@ -24,6 +26,23 @@ void WritePng8(const std::string& path, int w, int h, int channels, const std::v
   out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
   out.close();
   ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
+
+std::size_t CountOf(const std::string& s, const std::string& what) {
+  std::size_t n = 0, pos = 0;
+  while ((pos = s.find(what, pos)) != std::string::npos) ++n, pos += what.size();
+  return n;
+}
+
+void ExpectModelRefused(const std::string& path, const std::string& what) {
+  try {
+    LoadModel(path);
+    ADD_FAILURE() << path << " loaded, expected an error containing '" << what << "'";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(std::filesystem::path(path).filename().string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
 }
 
 std::string ScratchDir(const std::string& name) {

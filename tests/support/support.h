@@ -20,4 +20,19 @@ std::string AovalExe();
 // from the top), through the OpenImageIO module. Fails the test on error.
 void WritePng8(const std::string& path, int w, int h, int channels, const std::vector<std::uint8_t>& px);
 
+// Non-overlapping occurrences of `what` in `s` (elements of a page, an SVG).
+std::size_t CountOf(const std::string& s, const std::string& what);
+
+// A fixed pseudo-random sequence in [0, 1) (Knuth's MMIX LCG), the same on every machine.
+struct Lcg {
+  std::uint64_t state;
+  double Next() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  }
+};
+
+// LoadModel(path) must throw ao::Error naming the file and containing `what`.
+void ExpectModelRefused(const std::string& path, const std::string& what);
+
 }  // namespace ao::test

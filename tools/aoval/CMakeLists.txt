@@ -19,6 +19,9 @@ add_library(aoval_cli STATIC
   overlay.cpp
   pipeline.cpp
 )
+# One translation unit for the commands: each includes CLI11, a header-only library whose
+# templates every file would otherwise compile again (~14 s a file at -O3, ~20 s under ASan).
+set_target_properties(aoval_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_include_directories(aoval_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aoval_cli PUBLIC aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
 add_executable(aoval main.cpp)

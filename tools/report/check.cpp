@@ -35,7 +35,8 @@ double NumOr(const nlohmann::json& obj, const char* key, double fallback) {
 // ignored and the default used without a word.
 void OnlyKeys(const nlohmann::json& obj, std::initializer_list<const char*> allowed, const std::string& path,
               const std::string& where) {
-  for (const auto& [k, v] : obj.items()) {
+  for (const auto& item : obj.items()) {
+    const std::string& k = item.key();
     if (std::find_if(allowed.begin(), allowed.end(), [&k](const char* a) { return k == a; }) != allowed.end()) continue;
     std::string list;
     for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
