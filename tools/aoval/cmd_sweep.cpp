@@ -24,6 +24,7 @@
 #include "ao/report/sweep.h"
 #include "cli.h"
 #include "commands.h"
+#include "overlay.h"
 #include "settings.h"
 
 namespace ao::cli {
@@ -37,7 +38,26 @@ struct SweepOptions {
   std::string mergeOut;
 };
 
-constexpr double kDegToRad = kPi / 180.0;
+// The manifest with a grid point's values in it: the radius (0 in the grid: HBAO's) for both
+// sides, the angle bias in HBAO's section (the hbao preset's too); for a method's point its
+// directions, steps, resolution and blur in every method's section, SAO's samples and the
+// bitmask's thickness (0 in the grid: the manifest's).
+Manifest PointManifest(const Manifest& base, const report::SweepPoint& p, double radius) {
+  Manifest m = base;
+  m.ao.radius = radius;
+  for (HbaoSpec* h : MethodSections(m)) h->radius = radius;
+  m.hbao.angleBiasDeg = p.angleBiasDeg;
+  if (p.kind != "hbao") return m;
+  for (HbaoSpec* h : MethodSections(m)) {
+    h->directions = p.directions;
+    h->steps = p.steps;
+    h->resolution = p.resolution;
+    if (!p.blur) h->blurRadius = 0;
+  }
+  if (p.samples > 0) m.sao.samples = p.samples;
+  if (p.thickness > 0) m.gtaoBitmask.thickness = p.thickness;
+  return m;
+}
 
 void WriteSweepOutputs(const std::string& dir, const nlohmann::json& sweep) {
   std::error_code ec;
@@ -140,12 +160,12 @@ int RunSweep(const SweepOptions& o, int threads) {
   for (const report::SweepPoint& p : grid) {
     if (p.index % shardCount != shardIndex) continue;
     const double radius = p.radius > 0 ? p.radius : defaultRadius;
-    const double biasRad = p.angleBiasDeg * kDegToRad;
+    // The grid point lays over the manifest as command-line options do (overlay.h): the settings
+    // of both sides then come from it through settings.h.
+    const Manifest pointManifest = PointManifest(scene.manifest, p, radius);
     // The config's preset (hbao or cosine), as `aoval run` computes them: the ao keys shaping the
     // manifest's own definition are honoured by `aoval run` and `aoval reference`, not here.
-    AoDefinition def = PresetFromManifest(scene.manifest, c.definition, scene.defaultRadiusWorld);
-    def.radiusWorld = radius;
-    if (c.definition == "hbao") def.angleBiasRad = biasRad;
+    const AoDefinition def = PresetFromManifest(pointManifest, c.definition, scene.defaultRadiusWorld);
     const std::string key = report::NoiseFloorKey(radius, p.angleBiasDeg);
     if (!converged.count(key)) {
       fmt::print(Out(), "sweep: converged reference ({}, {} spp)\n", key, c.convergedSpp);
@@ -163,19 +183,8 @@ int RunSweep(const SweepOptions& o, int threads) {
     std::vector<double> times;
     AoImage test;
     if (p.kind == "hbao") {
-      // The method's own settings from the manifest, then the grid's values.
-      const SsaoMethod method = ParseSsaoMethod(p.method);
-      HbaoSettings s = method == SsaoMethod::kHbao
-                           ? sceneHbao
-                           : MethodSettingsFromManifest(scene.manifest, method, scene.defaultRadiusWorld);
-      s.directions = p.directions;
-      s.steps = p.steps;
-      if (method == SsaoMethod::kSao) s.sao.samples = p.samples;
-      if (method == SsaoMethod::kGtaoBitmask && p.thickness > 0) s.gtao.thicknessWorld = p.thickness;
-      s.radiusWorld = radius;
-      if (method == SsaoMethod::kHbao) s.angleBiasRad = biasRad;
-      s.resolution = ParseHbaoResolution(p.resolution);
-      if (!p.blur) s.blurRadius = 0;
+      // The method's own section of the manifest, with the grid's values in it.
+      HbaoSettings s = MethodSettingsFromManifest(pointManifest, ParseSsaoMethod(p.method), scene.defaultRadiusWorld);
       s.Validate();
       // One workspace across the runs (settings.h, RunHbaoTimed): the timed runs measure the
       // method, not page faults of fresh buffers.
@@ -206,8 +215,8 @@ int RunSweep(const SweepOptions& o, int threads) {
     const nlohmann::json all = report::StatsJson(cmp.All().stats);
     for (const char* k : {"rmse", "mae", "bias", "p99_abs", "psnr_db", "ssim", "noise_aware_mse", "noise_aware_mse_se"})
       if (all.contains(k)) rec[k] = all[k];
-    for (const report::RegionMetrics& m : cmp.regions)
-      if (m.name == "depth_edges" && m.stats.pixels > 0) rec["depth_edges_rmse"] = m.stats.rmse;
+    for (const report::RegionMetrics& region : cmp.regions)
+      if (region.name == "depth_edges" && region.stats.pixels > 0) rec["depth_edges_rmse"] = region.stats.rmse;
     fmt::print(Out(), "sweep: point {} ({}) {:.3f} ms, {} {:.5f}\n", p.index,
                p.kind == "hbao" ? report::SweepPointName(report::PointJson(p)) : fmt::format("{} spp", p.spp), median,
                c.metric, rec.value(c.metric, 0.0));
