@@ -547,6 +547,14 @@ ReferenceStats::Round RoundSummary(const std::vector<PixelState>& state, const s
 
 }  // namespace
 
+double EstimateReferenceBytes(int width, int height, const ReferenceSettings& settings) {
+  const double pixels = double(width) * double(height);
+  const double perPixel = double(sizeof(PrimaryHit)) + double(sizeof(PixelState)) +
+                          double(settings.replicates) * double(sizeof(double)) + 2.0 * double(sizeof(std::int64_t)) +
+                          3.0 * double(sizeof(float));
+  return pixels * perPixel;
+}
+
 ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
                                  const ReferenceSettings& settings, Progress* progress) {
   settings.Validate();
@@ -568,6 +576,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   std::vector<PixelState> state(count);
   std::vector<double> sums(count * std::size_t(k), 0.0);
   std::vector<std::int64_t> active;
+  active.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
     if (hits.hits[i].IsSky())
       state[i].done = true;
@@ -580,6 +589,7 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
   st.skyPixels = std::int64_t(count - active.size());
 
   const double t0 = NowMs();
+  double activePeakBytes = double(active.capacity()) * double(sizeof(std::int64_t));
   std::vector<std::int64_t> chunkRays;
   while (!active.empty()) {
     const std::int64_t chunks = ChunkCount(0, std::int64_t(active.size()), kPixelGrain);
@@ -600,6 +610,8 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     st.roundLog.push_back(RoundSummary(state, sums, hits, k, NowMs() - t0, st.raysTraced));
     std::vector<std::int64_t> next;
     next.reserve(active.size());
+    activePeakBytes =
+        std::max(activePeakBytes, double(active.capacity() + next.capacity()) * double(sizeof(std::int64_t)));
     for (std::int64_t i : active)
       if (!state[std::size_t(i)].done) next.push_back(i);
     active.swap(next);
@@ -638,6 +650,13 @@ ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits,
     st.meanStderr = seSum / double(lit);
     st.meanSpp = sppSum / double(lit);
   }
+  // The most at once: the hits, state and sums with either the first round's two active lists or
+  // the output planes and the last list.
+  const double fixedBytes = double(hits.hits.capacity()) * double(sizeof(PrimaryHit)) +
+                            double(state.capacity()) * double(sizeof(PixelState)) +
+                            double(sums.capacity()) * double(sizeof(double));
+  const double planeBytes = 3.0 * double(img.accessibility.data.capacity()) * double(sizeof(float));
+  st.bytesHeld = fixedBytes + std::max(activePeakBytes, planeBytes + double(active.capacity()) * sizeof(std::int64_t));
   img.attributes["definition"] = settings.definition.Describe();
   const double radius = settings.definition.radiusWorld;  // read by `aoval compare` for its border band
   img.attributes["radius"] = std::isfinite(radius) ? fmt::format("{}", radius) : "inf";

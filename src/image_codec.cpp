@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <system_error>
 #include <utility>
 
@@ -23,7 +24,14 @@ struct Module {
   const AoOiioApi* api = nullptr;
 };
 
+std::mutex gPathMutex;
+std::string gPath;  // SetImageCodecModulePath's, "" = the search
+
 std::vector<std::string> CandidatePaths() {
+  {
+    const std::lock_guard<std::mutex> lock(gPathMutex);
+    if (!gPath.empty()) return {gPath};
+  }
   if (const char* env = std::getenv("AOVAL_OIIO_MODULE"); env != nullptr && *env != '\0') return {env};
   std::vector<std::string> paths;
   std::error_code ec;
@@ -73,6 +81,15 @@ const Module& GetModule() {
   static const Module module = Load();  // thread-safe; a throw leaves it to be retried by the next call
   return module;
 }
+
+}  // namespace
+
+void SetImageCodecModulePath(const std::string& path) {
+  const std::lock_guard<std::mutex> lock(gPathMutex);
+  gPath = path;
+}
+
+namespace {
 
 // The module's message for the last failure in this thread, or `fallback` when it gave none.
 std::string LastError(const AoOiioApi& api, const char* fallback) {

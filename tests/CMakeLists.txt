@@ -6,7 +6,7 @@ if(AO_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# ao_add_gtest(NAME KIND kind [SLOW filter] [NO_LEAK_CHECK] [NO_UNITY] SOURCES ... LIBS ...)
+# ao_add_gtest(NAME KIND kind [SLOW filter] [NO_LEAK_CHECK] [NO_UNITY] [OPTIMIZED] SOURCES ... LIBS ...)
 # One executable per module and kind, its sources compiled as one translation unit (a unity
 # build): GoogleTest's and nlohmann::json's templates then compile once per executable, not once
 # per file, which is most of a test file's build time. NO_UNITY: for Highway's foreach_target
@@ -17,10 +17,16 @@ endif()
 # stay on). For the tests that decode PNGs through the OpenImageIO module: at exit LSan's tracer
 # crashes (signal 11) scanning the dlopen()ed OpenImageIO and its threads, after the tests passed.
 function(ao_add_gtest name)
-  cmake_parse_arguments(ARG "NO_LEAK_CHECK;NO_UNITY" "KIND;SLOW" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_LEAK_CHECK;NO_UNITY;OPTIMIZED" "KIND;SLOW" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   if(NOT ARG_NO_UNITY)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
+  # Under the sanitizers the test code itself builds at -O0 (the libraries it tests stay at the
+  # preset's -O1): half the compile time of a test executable, and the checks are the same.
+  # OPTIMIZED: test code that computes (brute-force sums, quadrature) keeps -O1.
+  if(AO_SANITIZE AND NOT ARG_OPTIMIZED)
+    target_compile_options(${name} PRIVATE -O0)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ao_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   set(env "")

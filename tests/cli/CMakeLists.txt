@@ -24,6 +24,6 @@ add_dependencies(cli_process_test aoval)
 ao_add_gtest(cli_determinism_test KIND determinism SOURCES cli_determinism_test.cpp LIBS ao_cli_test_support ao_core)
 add_dependencies(cli_determinism_test aoval)
 # The error budget (tools/aoval/budget_run.h + ao/report/budget.h), linked directly.
-ao_add_gtest(budget_test KIND statistical
+ao_add_gtest(budget_test KIND statistical OPTIMIZED
   SLOW "Budget.ComponentsSumToTheTotalOnEveryShippedScene:Budget.HeightfieldHasNoThicknessAndHbaoIntegratesItsLayer"
   SOURCES budget_test.cpp LIBS aoval_settings ao_report ao_test_support)

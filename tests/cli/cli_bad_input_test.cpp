@@ -491,6 +491,12 @@ TEST(CliBadInput, MissingImageModule) {
   const AovalResult pngs = RunAoval({"compare", a, a, "--out-dir", dir + "/cmp"}, env);
   EXPECT_EQ(pngs.code, 1) << pngs.Describe();
   EXPECT_NE(pngs.err.find("cannot load " + missing), std::string::npos) << pngs.err;
+  // --image-module names it instead, before the variable. A process of its own: a process loads
+  // the module once, and this test process may have loaded it already.
+  const AovalResult byOption = RunAovalProcess({"--image-module", missing, "compare", a, a, "--out-dir", dir + "/cmp"},
+                                               {"AOVAL_OIIO_MODULE=" + dir + "/elsewhere.so"});
+  EXPECT_EQ(byOption.code, 1) << byOption.Describe();
+  EXPECT_NE(byOption.err.find("cannot load " + missing), std::string::npos) << byOption.err;
 }
 
 // --- Sweep configs, baselines, metrics ------------------------------------------------------------

@@ -8,6 +8,8 @@
 #include "ao/core/loaders.h"
 #include "ao/reference/gbuffer_render.h"
 #include "ao/reference/ray_scene.h"
+#include "ao/reference/reference.h"
+#include "run_reference.h"
 #include "support.h"
 #include "test_scenes.h"
 
@@ -257,6 +259,35 @@ TEST(GBuffer, SponzaLeavesChangeWhatPrimaryRaysSee) {
   int differ = 0;
   for (std::size_t i = 0; i < g1.id.data.size(); ++i) differ += g1.id.data[i] != g2.id.data[i];
   EXPECT_GT(differ, 0) << "alpha masks changed no primary hit";
+}
+
+// The estimate the commands check memory with (reference.h) bounds what a run holds, and is
+// within 6% of it when every pixel is lit: the two lists of active pixels it counts and the
+// output planes it also counts are never held together (16 + 12 of 244 bytes a pixel).
+TEST(ReferenceMemory, EstimateBoundsWhatARunHolds) {
+  Scene s;
+  s.source = "test:floor";
+  AddMesh(s, test::PlaneY(0.0, 50.0, 2));
+  ReferenceSettings settings;
+  settings.spp = 16;
+  settings.batchSpp = 16;
+  struct Case {
+    const char* name;
+    Camera cam;
+    bool allLit;
+  } cases[] = {{"floor filling the view", LookCamera({0.0, 3.0, 0.0}, {0.0, 0.0, 0.01}, 40, 30), true},
+               {"floor and sky", LookCamera({0.0, 1.0, 0.0}, {0.0, 1.0, -5.0}, 40, 30), false}};
+  for (const Case& c : cases) {
+    const test::RefRun run = test::RunReference(s, c.cam, settings);
+    const double held = run.ref.stats.bytesHeld;
+    const double estimate = EstimateReferenceBytes(c.cam.width, c.cam.height, settings);
+    ASSERT_GT(held, 0.0) << c.name;
+    EXPECT_GE(estimate, held) << c.name;
+    EXPECT_EQ(run.ref.stats.skyPixels == 0, c.allLit) << c.name;
+    if (c.allLit) {
+      EXPECT_LE(estimate, 1.06 * held) << c.name;
+    }
+  }
 }
 
 }  // namespace

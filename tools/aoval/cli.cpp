@@ -10,6 +10,7 @@
 #include <new>
 
 #include "ao/core/error.h"
+#include "ao/core/image_codec.h"
 #include "ao/core/memory.h"
 #include "ao/core/parallel.h"
 #include "ao/core/progress.h"
@@ -31,6 +32,7 @@ struct Restore {
     gErr = &std::cerr;
     Progress::SetDisabled(false);
     SetMemoryLimitBytes(memoryLimit);
+    SetImageCodecModulePath("");
     try {
       SelectSimdTarget("auto");
     } catch (...) {
@@ -84,6 +86,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   app.add_option("--memory-limit-mb", memoryLimitMb,
                  "Memory budget in MiB for the big allocations (default: AOVAL_MEMORY_LIMIT_MB, else half the RAM)")
       ->check(CLI::PositiveNumber);
+  std::string imageModule;
+  app.add_option("--image-module", imageModule,
+                 "The OpenImageIO module, libaoval_oiio.so (default: AOVAL_OIIO_MODULE, else beside the executable)");
   RunFn run;
   AddScenesCommand(app, global, run);
   AddGbufferCommand(app, global, run);
@@ -110,6 +115,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (!run) return kExitUsage;
   if (noProgress) Progress::SetDisabled(true);
   if (memoryLimitMb > 0.0) SetMemoryLimitBytes(memoryLimitMb * 1024.0 * 1024.0);
+  if (!imageModule.empty()) SetImageCodecModulePath(imageModule);
   int code = kExitOk;
   try {
     const int threads = global.threads > 0 ? global.threads : DefaultThreadCount();

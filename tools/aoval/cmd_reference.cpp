@@ -138,11 +138,6 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
         resolved = ResolveScene(withOptions, std::nullopt);
       }
       const Manifest& m = resolved.manifest;
-      // Primary hits (~16 floats), per-pixel sampler state and error bars, the AO image with
-      // stderr and spp: 64 floats a pixel bound them, as for `aoval run`.
-      CheckMemory(64.0 * 4.0 * double(resolved.camera.width) * double(resolved.camera.height),
-                  fmt::format("{}: {}x{} reference", a->scene, resolved.camera.width, resolved.camera.height));
-
       // Definition and sampling: the manifest's, options included (settings.h, shared with aoval
       // run and aoval sweep); --definition replaces ao.definition and the other ao keys must suit it.
       const std::string finalName = ManifestDefinitionName(m);
@@ -169,6 +164,8 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       else if (!a->sampler.empty() && a->sampler != "owen-sobol")
         throw UsageError(fmt::format("--sampler '{}' is not one of owen-sobol, independent", a->sampler));
       s.Validate();
+      CheckMemory(EstimateReferenceBytes(resolved.camera.width, resolved.camera.height, s),
+                  fmt::format("{}: {}x{} reference", a->scene, resolved.camera.width, resolved.camera.height));
 
       const double tLoad = NowMs();
       std::optional<RayScene> sceneRays;
@@ -247,7 +244,7 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
       std::optional<Scene> layerScene;
       std::optional<RayScene> layer;
       if (depthLayer) {
-        CheckMemory(64.0 * 4.0 * double(traced.width) * double(traced.height),
+        CheckMemory(EstimateReferenceBytes(traced.width, traced.height, s),
                     fmt::format("{}: {}x{} depth-layer reference", a->scene, traced.width, traced.height));
         const GBuffer g =
             engine ? *engineGBuffer

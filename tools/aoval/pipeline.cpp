@@ -195,9 +195,16 @@ int RunPipeline(const ResolvedScene& scene, const PipelineOptions& o) {
   }
   auto refIndex = [&](const std::string& name) { return name == "hbao" ? 0 : 1; };
   const Camera& cam = scene.camera;
-  // Planes held at once: the G-buffer (11), hits (~12 floats), three AO images with error bars,
-  // comparison planes, 2 per extra method; 64 + 2 (methods - 1) floats a pixel bounds them.
-  CheckMemory((64.0 + 2.0 * double(methods.size() - 1)) * 4.0 * double(cam.width) * double(cam.height),
+  // Held at once, each module's share from the module (issue 12): the G-buffer (11 planes), one
+  // reference run (hits included) beside the finished references' images (3 planes each), the
+  // largest method's workspace beside every method's result (2 planes each), and the comparison's
+  // difference, error and region planes (8).
+  const double pixels = double(cam.width) * double(cam.height);
+  double hbaoBytes = 0.0;
+  for (const MethodRun& r : methods)
+    hbaoBytes = std::max(hbaoBytes, EstimateHbaoBytes(cam.width, cam.height, r.settings));
+  CheckMemory(EstimateReferenceBytes(cam.width, cam.height, refs.front().settings) + hbaoBytes +
+                  4.0 * pixels * (11.0 + 3.0 * double(refs.size()) + 2.0 * double(methods.size()) + 8.0),
               fmt::format("{}: {}x{} run", o.sceneArgument, cam.width, cam.height));
 
   StagingFolder staging(fs::path(o.out).lexically_normal());

@@ -80,6 +80,10 @@ struct ReferenceStats {
   double meanSpp = 0.0;  // over non-sky pixels
   int rounds = 0;
   bool timeBudgetReached = false;
+  // The most bytes the run held at once: the primary hits it was given, each pixel's sampler
+  // state and replicate sums, the list of active pixels (twice while it shrinks), the output
+  // planes. EstimateReferenceBytes predicts it before the run.
+  double bytesHeld = 0.0;
   // After every round: the wall time since sampling began, the rays so far, and the RMS over non-sky
   // pixels of the standard error of the estimate as it stood then. The estimator is unbiased, so
   // that RMS standard error is its RMS error to the truth: the reference's own time-versus-error
@@ -105,6 +109,12 @@ struct ReferenceResult {
 // flushed in every worker. Deterministic: identical for any thread count;
 // a time budget only decides after which round to stop. `progress` (optional) advances by the
 // number of pixel-rounds. Throws ao::Error for invalid settings or an Embree error.
+// The bytes a run of ComputeReference holds at most for a width x height image: a bound on
+// ReferenceStats::bytesHeld (it counts both the two active lists and the output planes, which
+// are never held together), within 6% of it when no pixel is sky. For CheckMemory before
+// tracing, beside the code that allocates; 244 bytes a pixel at the default 8 replicates.
+double EstimateReferenceBytes(int width, int height, const ReferenceSettings& settings);
+
 ReferenceResult ComputeReference(const RayScene& scene, const PrimaryHits& hits, const Camera& camera,
                                  const ReferenceSettings& settings, Progress* progress = nullptr);
 

@@ -2,7 +2,8 @@
 // PNG encoding (the report). All of it is OpenImageIO, which lives in the module library
 // libaoval_oiio.so, opened on the first call here; nothing else in a process pays for it.
 //
-// The module is looked for, in order: at $AOVAL_OIIO_MODULE when set (and only there); beside the
+// The module is looked for, in order: at the path SetImageCodecModulePath gave (aoval
+// --image-module) or else $AOVAL_OIIO_MODULE when set (and only there); beside the
 // executable (/proc/self/exe), the installed layout; at the path where this build tree put it
 // (test executables). When it cannot be loaded, every function here throws ao::Error
 // "cannot load <path>: <reason>; PNG/JPEG textures and PNG output need it".
@@ -17,6 +18,10 @@
 #include "ao/core/image.h"
 
 namespace ao {
+
+// The module's path, in place of $AOVAL_OIIO_MODULE and the search ("" restores them). Only a
+// process that has not loaded the module yet can choose: the module, once loaded, stays.
+void SetImageCodecModulePath(const std::string& path);
 
 // The path of the module this process loaded (loading it if needed; throws as above).
 std::string ImageCodecModulePath();
