@@ -42,6 +42,11 @@ if(AO_SANITIZE)
   target_compile_options(ao_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
   target_link_options(ao_sanitize INTERFACE -fsanitize=address,undefined)
+  # Under the sanitizers, Highway compiles three of its five targets here, for the whole build:
+  # AVX3 (16 lanes), SSE4 (4 lanes) and SCALAR, so every kernel's tails and remainders still run
+  # at two vector widths besides the scalar one, in half the compile time. AVX2 and SSSE3 share
+  # those code paths at another width; the other presets test all five against the twins.
+  target_compile_definitions(ao_sanitize INTERFACE "HWY_DISABLED_TARGETS=(HWY_AVX2|HWY_SSSE3)")
 endif()
 if(AO_FUZZ)
   target_compile_options(ao_sanitize INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)

@@ -22,11 +22,13 @@ function(ao_add_gtest name)
   if(NOT ARG_NO_UNITY)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  # Under the sanitizers the test code itself builds at -O0 (the libraries it tests stay at the
-  # preset's -O1): half the compile time of a test executable, and the checks are the same.
-  # OPTIMIZED: test code that computes (brute-force sums, quadrature) keeps -O1.
-  if(AO_SANITIZE AND NOT ARG_OPTIMIZED)
-    target_compile_options(${name} PRIVATE -O0)
+  # The test code itself builds at -O1, at -O0 under the sanitizers; the libraries it tests keep the
+  # preset's level (-O3, -O1). Test code checks and calls, so it loses nothing: a third less compile
+  # time at -O1 against -O3, half at -O0 against -O1 under ASan. (No result changes: without fast
+  # math and with -ffp-contract=off the levels compute the same floats.) OPTIMIZED: test code that
+  # computes itself (brute-force sums, quadrature) keeps the preset's level.
+  if(NOT ARG_OPTIMIZED)
+    target_compile_options(${name} PRIVATE $<IF:$<BOOL:${AO_SANITIZE}>,-O0,-O1>)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ao_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   set(env "")

@@ -32,17 +32,29 @@ for h in manifest gltf obj gbuffer; do
   fi
 done
 
-status=0
-for h in manifest gltf obj gbuffer; do
-  echo "== fuzz_$h for ${seconds}s" >&2
+# One harness per core at a time: each libFuzzer process is single-threaded, so on 2 cores two run
+# side by side in the wall time of one, each still for its full AOVAL_FUZZ_SECONDS.
+fuzz_one() {  # fuzz_one HARNESS: runs it, then prints its stats or its failure
+  local h=$1
   if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 LSAN_OPTIONS=suppressions=tests/fuzz/lsan.supp UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
       "$bin/fuzz_$h" "$work/$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=65536 \
       -artifact_prefix="$art/$h-" -print_final_stats=1 >"$work/$h.log" 2>&1; then
     echo "fuzz_$h FAILED; last lines of $work/$h.log:" >&2
     tail -40 "$work/$h.log" >&2
-    status=1
-  else
-    grep -E '^(stat::number_of_executed_units|stat::new_units_added)' "$work/$h.log" | sed "s/^/fuzz_$h: /" >&2 || true
+    return 1
   fi
+  grep -E '^(stat::number_of_executed_units|stat::new_units_added)' "$work/$h.log" | sed "s/^/fuzz_$h: /" >&2 || true
+}
+status=0
+parallel=$(nproc)
+harnesses=(manifest gltf obj gbuffer)
+for ((i = 0; i < ${#harnesses[@]}; i += parallel)); do
+  pids=()
+  for h in "${harnesses[@]:i:parallel}"; do
+    echo "== fuzz_$h for ${seconds}s" >&2
+    fuzz_one "$h" &
+    pids+=($!)
+  done
+  for pid in "${pids[@]}"; do wait "$pid" || status=1; done
 done
 exit $status

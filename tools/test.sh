@@ -6,15 +6,17 @@
 # The last line printed is CTest's summary of the last preset.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each stage says when it starts, in seconds since this script did (where CI's time goes).
+stage() { echo "== aoval: $* (at ${SECONDS} s)" >&2; }
 tools/setup.sh
 # The house format (.clang-format, Debian 12's clang-format 14) over every tracked C++ file: a
 # change that is not formatted fails here, before anything builds.
-echo "== aoval: clang-format --dry-run -Werror" >&2
+stage "clang-format --dry-run -Werror"
 git ls-files -z '*.cpp' '*.h' | xargs -0 clang-format --dry-run -Werror
 presets=${AOVAL_TEST_PRESETS:-ci}
 jobs=$(nproc)
 if [[ ${AOVAL_FUZZ:-0} == 1 ]]; then
-  echo "== aoval: fuzzing" >&2
+  stage "fuzzing"
   tools/fuzz.sh
 fi
 # The Chromium test of report.html runs in the ci preset only: the browser is not instrumented,
@@ -23,9 +25,10 @@ fi
 # NO_LEAK_CHECK in tests/CMakeLists.txt).
 asan_exclude='^ReportChromium\..*$'
 for preset in $presets; do
-  echo "== aoval: configure, build and test with preset '$preset'" >&2
+  stage "configure and build with preset '$preset'"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
+  stage "test with preset '$preset'"
   if [[ $preset == asan ]]; then
     ctest --preset "$preset" -j "$jobs" -E "$asan_exclude"
   else
