@@ -41,9 +41,11 @@ function(ao_add_gtest name)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SLOW}"
       TEST_LIST ${name}_slow PROPERTIES LABELS ${ARG_KIND} ${env})
     # A list of labels cannot pass through gtest_discover_tests' PROPERTIES, so a script that ctest
-    # reads after the discovery's own sets both on the cases it listed.
+    # reads after the discovery's own sets both on the cases it listed, and a cost that makes
+    # `ctest -j` start them first (a clean build has no timings yet): the long ones then run beside
+    # the many short ones instead of alone at the end.
     set(labels "${CMAKE_CURRENT_BINARY_DIR}/${name}_slow_labels.cmake")
-    file(WRITE "${labels}" "if(${name}_slow)\n  set_tests_properties(\${${name}_slow} PROPERTIES LABELS \"${ARG_KIND};slow\")\nendif()\n")
+    file(WRITE "${labels}" "if(${name}_slow)\n  set_tests_properties(\${${name}_slow} PROPERTIES LABELS \"${ARG_KIND};slow\" COST 1000)\nendif()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels}")
   else()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60

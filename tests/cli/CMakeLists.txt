@@ -14,7 +14,7 @@ ao_add_gtest(cli_unit_test KIND unit SLOW "Methods.OneRunComparesEveryMethod"
 add_dependencies(cli_unit_test aoval)
 # Bad input and usage, one in-process run per case. Under ASan without LeakSanitizer: some cases
 # decode PNGs through the OpenImageIO module (see NO_LEAK_CHECK in tests/CMakeLists.txt).
-ao_add_gtest(cli_input_test KIND unit SLOW "CliBadInput.SweepConfigs" NO_LEAK_CHECK
+ao_add_gtest(cli_input_test KIND unit NO_LEAK_CHECK
   SOURCES cli_bad_input_test.cpp cli_usage_test.cpp LIBS ao_cli_test_support ao_core)
 add_dependencies(cli_input_test aoval)
 # The real executable, for what only a process shows (exit status, streams, environment, a kill).

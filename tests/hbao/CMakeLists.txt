@@ -2,7 +2,8 @@ set_property(DIRECTORY PROPERTY LABELS hbao)
 # HBAO, GTAO and its visibility bitmask, SAO (hbao_cpu/): closed forms, open planes, brute force,
 # scaling laws, `aoval hbao` in-process (tools/aoval/cli.h). The filters' weight and log helpers
 # are tested against closed forms from the kernels' header (hbao_cpu/).
-ao_add_gtest(hbao_unit_test KIND unit SLOW "SaoOpenPlane.ExactlyOneEverywhere" OPTIMIZED
+ao_add_gtest(hbao_unit_test KIND unit OPTIMIZED
+  SLOW "SaoOpenPlane.ExactlyOneEverywhere:GtaoCrease.ClosedFormWithinDerivedBound:HbaoConvergence.HeightfieldApproachesUniformTruth"
   SOURCES hbao_test.cpp hbao_convergence_test.cpp hbao_cli_test.cpp sao_test.cpp gtao_test.cpp
   LIBS ao_hbao ao_core ao_cli_test_support)
 target_include_directories(hbao_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/hbao_cpu)
