@@ -19,19 +19,12 @@ if [[ ${AOVAL_FUZZ:-0} == 1 ]]; then
   stage "fuzzing"
   tools/fuzz.sh
 fi
-# The Chromium test of report.html runs in the ci preset only: the browser is not instrumented,
-# and the report it renders is the one the ci preset's tests already check. Everything else runs
-# under ASan + UBSan too (the CLI's bad-input suites in-process, without LeakSanitizer: see
-# NO_LEAK_CHECK in tests/CMakeLists.txt).
-asan_exclude='^ReportChromium\..*$'
 for preset in $presets; do
   stage "configure and build with preset '$preset'"
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
   stage "test with preset '$preset'"
-  if [[ $preset == asan ]]; then
-    ctest --preset "$preset" -j "$jobs" -E "$asan_exclude"
-  else
-    ctest --preset "$preset" -j "$jobs"
-  fi
+  # Under ASan everything runs but the Chromium test, which that build leaves out
+  # (tests/report/CMakeLists.txt).
+  ctest --preset "$preset" -j "$jobs"
 done

@@ -7,5 +7,9 @@ ao_add_gtest(report_statistical_test KIND statistical SOURCES noise_aware_test.c
 ao_add_gtest(report_gate_test KIND golden SLOW "*" SOURCES gate_test.cpp LIBS ao_core ao_cli_test_support)
 # report.html in a real browser: headless Chromium (Debian's `chromium`, installed by tools/setup.sh;
 # the test fails, not skips, without it) renders an `aoval run` folder's report offline.
-ao_add_gtest(report_chromium_test KIND e2e SLOW "*" SOURCES report_chromium_test.cpp LIBS ao_cli_test_support ao_core)
-add_dependencies(report_chromium_test aoval)
+# Not under the sanitizers: the browser is not instrumented, and the report it renders is the one
+# the other tests check in every build.
+if(NOT AO_SANITIZE)
+  ao_add_gtest(report_chromium_test KIND e2e SLOW "*" SOURCES report_chromium_test.cpp LIBS ao_cli_test_support ao_core)
+  add_dependencies(report_chromium_test aoval)
+endif()

@@ -231,6 +231,15 @@ TEST(Report, ModelCreditFromLicense) {
   const std::string dir = test::ScratchDir("report_credit");
   WriteTextFile((fs::path(dir) / "LICENSE.md").string(), "# Thing\nLicense: x. Credit: \"Model by Someone\".\n");
   EXPECT_EQ(ModelCredit((fs::path(dir) / "m.obj").string()), "Model by Someone");
+  // "Credit line:" (a word between), a second colon, the quote on the next line; an earlier
+  // "Credit" without a quoted text is passed over.
+  WriteTextFile((fs::path(dir) / "LICENSE.md").string(),
+                "# Thing\nCredit is due.\n- Credit line: see: \n  \"Thing, by A: B\" and more\n");
+  EXPECT_EQ(ModelCredit((fs::path(dir) / "m.obj").string()), "Thing, by A: B");
+  // No credit: the title line and where the licence is.
+  WriteTextFile((fs::path(dir) / "LICENSE.md").string(), "# Thing\nCredit: none given\n");
+  EXPECT_EQ(ModelCredit((fs::path(dir) / "m.obj").string()),
+            "Thing (see " + (fs::path(dir) / "LICENSE.md").string() + ")");
   EXPECT_EQ(ModelCredit((fs::path(dir) / "nope" / "m.obj").string()), "");
 }
 

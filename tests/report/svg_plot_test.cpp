@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -155,9 +154,11 @@ TEST(Plot, EveryPointHasATooltipAndBadValuesAreSkipped) {
     EXPECT_NE(pt.find("<title>" + it->second + "</title></g>"), std::string::npos) << pt;
   }
   // No attribute holds NaN or inf, and the bad line is neither drawn nor listed.
-  const std::regex attr(R"re(="([^"]*)")re");
-  for (auto m = std::sregex_iterator(svg.begin(), svg.end(), attr); m != std::sregex_iterator(); ++m) {
-    std::string v = (*m)[1].str();
+  for (std::size_t at = svg.find("=\""); at != std::string::npos; at = svg.find("=\"", at + 1)) {
+    const std::size_t end = svg.find('"', at + 2);
+    ASSERT_NE(end, std::string::npos) << "an unterminated attribute at " << at;
+    std::string v = svg.substr(at + 2, end - at - 2);
+    at = end;
     std::transform(v.begin(), v.end(), v.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     EXPECT_EQ(v.find("nan"), std::string::npos) << v;
     EXPECT_EQ(v.find("inf"), std::string::npos) << v;

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <regex>
 
 #include "ao/core/exr_io.h"
 #include "ao/core/run_record.h"
@@ -148,9 +147,18 @@ std::string ModelCredit(const std::string& modelPath) {
   std::error_code ec;
   if (!fs::is_regular_file(lic, ec)) return "";
   const std::string text = ReadTextFile(lic.string());
-  std::smatch m;
-  static const std::regex kCredit(R"(Credit[^"\n]*:\s*\"([^\"]+)\")");
-  if (std::regex_search(text, m, kCredit)) return m[1].str();
+  // The first `Credit...: "text"`: "Credit", then on the same line a colon before any quote,
+  // blanks, and a quoted non-empty text. (A string search: std::regex costs 13 s of compile time
+  // under ASan for this one line.)
+  for (std::size_t at = text.find("Credit"); at != std::string::npos; at = text.find("Credit", at + 1)) {
+    const std::size_t stop = std::min(text.find_first_of("\"\n", at), text.size());
+    const std::size_t colon = text.rfind(':', stop == 0 ? 0 : stop - 1);
+    if (colon == std::string::npos || colon < at) continue;
+    const std::size_t open = text.find_first_not_of(" \t\r\n\f\v", colon + 1);
+    if (open == std::string::npos || text[open] != '"') continue;
+    const std::size_t close = text.find('"', open + 1);
+    if (close != std::string::npos && close > open + 1) return text.substr(open + 1, close - open - 1);
+  }
   const std::size_t nl = text.find('\n');
   std::string title = text.substr(0, nl);
   while (!title.empty() && (title.front() == '#' || title.front() == ' ')) title.erase(title.begin());
