@@ -54,6 +54,11 @@ if(AO_FUZZ)
 endif()
 add_library(ao_flags INTERFACE)
 target_link_libraries(ao_flags INTERFACE ao_warnings ao_fp ao_sanitize)
+# Glue: code that parses options and writes JSON, SVG and HTML, with no per-pixel loop. In Release it
+# builds at -O1, not -O3: its run time is that of the calls it makes into the libraries, while -O3
+# spends 1.5x the compile time on its templates (CLI11, nlohmann::json, fmt). Other build types keep
+# their level (ASan's -Og is faster still to compile). Used on targets and single sources.
+set(AO_GLUE_OPTIONS $<$<CONFIG:Release>:-O1>)
 
 add_subdirectory(src)
 if(AO_FUZZ)

@@ -23,8 +23,9 @@ function(ao_add_gtest name)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
   # The test code itself builds at -O1, at -O0 under the sanitizers; the libraries it tests keep the
-  # preset's level (-O3, -O1). Test code checks and calls, so it loses nothing: a third less compile
-  # time at -O1 against -O3, half at -O0 against -O1 under ASan. (No result changes: without fast
+  # preset's level (-O3, -Og). Test code checks and calls, so it loses nothing: a third less compile
+  # time at -O1 against -O3; under ASan -O0 compiles GoogleTest's templates in 0.8x the time of -Og
+  # (the libraries, with fewer templates and more loops, compile fastest at -Og). (No result changes: without fast
   # math and with -ffp-contract=off the levels compute the same floats.) OPTIMIZED: test code that
   # computes itself (brute-force sums, quadrature) keeps the preset's level.
   if(NOT ARG_OPTIMIZED)

@@ -3,6 +3,7 @@
 add_library(aoval_settings STATIC settings.cpp budget_run.cpp)
 target_include_directories(aoval_settings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aoval_settings PUBLIC ao_core ao_reference ao_hbao)
+target_compile_options(aoval_settings PRIVATE ${AO_GLUE_OPTIONS})
 
 # Every command, callable in-process (cli.h): the executable and the CLI tests link it.
 add_library(aoval_cli STATIC
@@ -23,6 +24,7 @@ add_library(aoval_cli STATIC
 # templates every file would otherwise compile again (~14 s a file at -O3, ~20 s under ASan).
 set_target_properties(aoval_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_include_directories(aoval_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(aoval_cli PRIVATE ${AO_GLUE_OPTIONS})
 target_link_libraries(aoval_cli PUBLIC aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
 add_executable(aoval main.cpp)
 target_link_libraries(aoval PRIVATE aoval_cli)
