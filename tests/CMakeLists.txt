@@ -22,14 +22,14 @@ function(ao_add_gtest name)
   if(NOT ARG_NO_UNITY)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  # The test code itself builds at -O1, at -O0 under the sanitizers; the libraries it tests keep the
-  # preset's level (-O3, -Og). Test code checks and calls, so it loses nothing: a third less compile
-  # time at -O1 against -O3; under ASan -O0 compiles GoogleTest's templates in 0.8x the time of -Og
-  # (the libraries, with fewer templates and more loops, compile fastest at -Og). (No result changes: without fast
-  # math and with -ffp-contract=off the levels compute the same floats.) OPTIMIZED: test code that
-  # computes itself (brute-force sums, quadrature) keeps the preset's level.
+  # The test code itself builds at -O0; the libraries it tests keep the preset's level (-O3, -Og).
+  # Test code checks and calls, so it loses nothing, and compiles GoogleTest's templates in 0.8x the
+  # time of -O1 (0.5x of -O3; under ASan 0.8x of -Og, while the libraries, with fewer templates and
+  # more loops, compile fastest at -Og). No result changes: without fast math and with
+  # -ffp-contract=off every level computes the same floats. OPTIMIZED: test code that computes
+  # itself (brute-force sums, quadrature) keeps the preset's level.
   if(NOT ARG_OPTIMIZED)
-    target_compile_options(${name} PRIVATE $<IF:$<BOOL:${AO_SANITIZE}>,-O0,-O1>)
+    target_compile_options(${name} PRIVATE -O0)
   endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ao_test_support GTest::gtest GTest::gtest_main GTest::gmock)
   set(env "")
