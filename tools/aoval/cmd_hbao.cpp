@@ -89,12 +89,9 @@ void AddHbaoCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
                             "Maximum projected radius in AO pixels (default 64)", &HbaoSpec::maxRadiusPx);
   ov.Add<double>(sub, "--angle-bias-deg", {"hbao.angle_bias_deg"}, "hbao: angle bias in degrees, [0, 90) (default 0)",
                  [](Manifest& m, double v) { m.hbao.angleBiasDeg = v; });
-  ov.Add<std::string>(sub, "--falloff", {"hbao.falloff"},
-                      "hbao: none | quadratic | linear | power:p (default quadratic)",
-                      [](Manifest& m, const std::string& v) {
-                        Falloff::Parse(v);
-                        m.hbao.falloff = v;
-                      });
+  ov.AddChecked(
+      sub, "--falloff", "hbao.falloff", "hbao: none | quadratic | linear | power:p (default quadratic)", Falloff::Parse,
+      [](Manifest & m) -> auto& { return m.hbao.falloff; });
   AddPipelineOverlay(ov, sub, "--resolution", "resolution", "AO resolution: full | half (default half)",
                      &HbaoSpec::resolution, ParseHbaoResolution);
   AddPipelineNumber<int>(ov, sub, "--blur-radius", "blur_radius", "Blur radius in pixels, 0 = off (default 7: 15x15)",

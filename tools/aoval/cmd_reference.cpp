@@ -67,23 +67,17 @@ void AddReferenceCommand(CLI::App& app, GlobalOptions& global, RunFn& run) {
           throw UsageError(fmt::format("--definition '{}' is not one of hbao, cosine, mentalray, custom", v));
         m.ao.definition = v;
       });
-  overlay->Add<std::string>(sub, "--falloff", {"ao.falloff"}, "none | quadratic | linear | power:p (ao.falloff)",
-                            [](Manifest& m, const std::string& v) {
-                              Falloff::Parse(v);
-                              m.ao.falloff = v;
-                            });
-  overlay->Add<std::string>(sub, "--weighting", {"ao.weighting"}, "uniform | cosine (ao.weighting)",
-                            [](Manifest& m, const std::string& v) {
-                              ParseWeighting(v);
-                              m.ao.weighting = v;
-                            });
+  overlay->AddChecked(
+      sub, "--falloff", "ao.falloff", "none | quadratic | linear | power:p (ao.falloff)", Falloff::Parse,
+      [](Manifest & m) -> auto& { return m.ao.falloff; });
+  overlay->AddChecked(
+      sub, "--weighting", "ao.weighting", "uniform | cosine (ao.weighting)", ParseWeighting,
+      [](Manifest & m) -> auto& { return m.ao.weighting; });
   overlay->Add<double>(sub, "--angle-bias-deg", {"ao.angle_bias_deg"}, "Angle bias in degrees, [0, 90)",
                        [](Manifest& m, double v) { m.ao.angleBiasDeg = v; });
-  overlay->Add<std::string>(sub, "--normals", {"ao.normals"}, "geometric | shading (default geometric)",
-                            [](Manifest& m, const std::string& v) {
-                              ParseNormalSource(v);
-                              m.ao.normals = v;
-                            });
+  overlay->AddChecked(
+      sub, "--normals", "ao.normals", "geometric | shading (default geometric)", ParseNormalSource,
+      [](Manifest & m) -> auto& { return m.ao.normals; });
   overlay->Add<double>(sub, "--spread", {"ao.spread"}, "mentalray, custom: spread in (0, 1] (default 0.8)",
                        [](Manifest& m, double v) { m.ao.spread = v; });
   overlay->Add<double>(sub, "--falloff-exponent", {"ao.falloff_exponent"},

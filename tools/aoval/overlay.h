@@ -30,6 +30,16 @@ class ManifestOverlay {
     entries_.push_back({option, name, std::move(keys), [value, apply](Manifest& m) { apply(m, *value); }});
     return option;
   }
+  // A text option kept as given: `check` (the setting's parser, e.g. Falloff::Parse) must accept
+  // it, then it is stored in the manifest field `field(m)` returns (key `key`).
+  template <class Check, class Field>
+  CLI::Option* AddChecked(CLI::App* sub, const std::string& name, const std::string& key, const std::string& help,
+                          Check check, Field field) {
+    return Add<std::string>(sub, name, {key}, help, [check, field](Manifest& m, const std::string& v) {
+      check(v);
+      field(m) = v;
+    });
+  }
   // Every option given, in the order registered.
   void ApplyTo(Manifest& m) const;
   // Applies the options to a scratch manifest: a malformed value is a usage error (exit 2) before
