@@ -209,48 +209,6 @@ struct Prepared {
 
 int BlurApron(const HbaoSettings& s) { return int(RoundUp(std::max(s.blurRadius, 1), 16)); }
 
-// HbaoTangent::kNormal: dP/du = a - r (n.a)/(n.r) (the neighbouring rays intersected with the
-// tangent plane), i.e. zu = -(n.a_u)/(n.r), from the G-buffer's normal or the face normal
-// cross(dP/du, dP/dv) of the gradient frame already in zu, zv. Degenerate (n orthogonal to the
-// ray, or no normal): the gradient frame stays. Plain double-precision C++ for both
-// implementations (not a kernel with a twin: the seed configuration uses gradient tangents).
-void NormalTangents(const GBuffer& g, const HbaoSettings& s, Prepared& p) {
-  const int w = p.width, sc = p.scale;
-  RunRows(p.height, [&](int j0, int j1) {
-    for (int j = j0; j < j1; ++j) {
-      for (int i = 0; i < w; ++i) {
-        const double depth = p.depth.Row(j)[i];
-        if (!(depth > 0.0)) continue;
-        glm::dvec3 dirRay, au, av;
-        if (p.perspective) {
-          dirRay = glm::dvec3(double(p.kx) * i + p.cx, double(p.ky) * j + p.cy, -1.0);
-          au = glm::dvec3(depth * p.kx, 0.0, 0.0);
-          av = glm::dvec3(0.0, depth * p.ky, 0.0);
-        } else {
-          dirRay = glm::dvec3(0.0, 0.0, -1.0);
-          au = glm::dvec3(p.kx, 0.0, 0.0);
-          av = glm::dvec3(0.0, p.ky, 0.0);
-        }
-        float& zu = p.zu.Row(j)[i];
-        float& zv = p.zv.Row(j)[i];
-        glm::dvec3 n;
-        if (s.normals == HbaoNormals::kGBuffer) {
-          n = glm::dvec3(g.nx(i * sc, j * sc), g.ny(i * sc, j * sc), g.nz(i * sc, j * sc));
-        } else {
-          n = glm::cross(au + dirRay * double(zu), av + dirRay * double(zv));
-        }
-        const double nLen = glm::length(n);
-        const double nd = nLen > 0.0 ? glm::dot(n, dirRay) / nLen : 0.0;
-        if (std::isfinite(nLen) && nLen > 0.0 && std::abs(nd) > 1e-6 * glm::length(dirRay)) {
-          const glm::dvec3 nn = n / nLen;
-          zu = float(-glm::dot(nn, au) / glm::dot(nn, dirRay));
-          zv = float(-glm::dot(nn, av) / glm::dot(nn, dirRay));
-        }
-      }
-    }
-  });
-}
-
 void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& p) {
   const Camera& cam = g.camera;
   const int W = g.Width(), H = g.Height();
@@ -319,6 +277,14 @@ void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& 
   t.perspective = perspective;
   t.zu = p.zu.Origin();
   t.zv = p.zv.Origin();
+  if (s.tangent == HbaoTangent::kNormal) {
+    t.source = s.normals == HbaoNormals::kGBuffer ? kTangentGBufferNormal : kTangentFaceNormal;
+    t.nx = g.nx.data.data();
+    t.ny = g.ny.data.data();
+    t.nz = g.nz.data.data();
+    t.normalStride = W;
+    t.normalScale = sc;
+  }
   const bool twin = Twin(s);
   RunRows(h, [&](int j0, int j1) {
     if (twin)
@@ -326,7 +292,6 @@ void Prepare(const GBuffer& g, const HbaoSettings& s, bool needGuide, Prepared& 
     else
       TangentRowsSimd(t, j0, j1);
   });
-  if (s.tangent == HbaoTangent::kNormal) NormalTangents(g, s, p);
 
   // Radius in AO pixels: R * PixelsPerUnit(depth) / scale = radiusScale / depth (perspective).
   const double ppu = perspective ? double(H) / (2.0 * std::tan(0.5 * cam.yfovRad)) : double(H) / cam.orthoHeight;

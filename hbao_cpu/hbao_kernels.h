@@ -121,6 +121,17 @@ struct PrepareArgs {
 // (perspective) or z_n - z (ortho); symmetrically for the backward one. No geometry neighbour
 // (sky, or outside the image): zu = 0. Rows [j0, j1) of zu and zv, columns up to RoundUp(width, 16)
 // (0 past the width and on sky).
+//
+// Normal tangents (HbaoTangent::kNormal): the tangent plane of a normal n instead, dP/du = a_u -
+// r (n.a_u)/(n.r), i.e. zu = -(n.a_u)/(n.r) = -nx kx g / (n.r), zv = -ny ky g / (n.r) (g = z for
+// perspective, 1 for ortho); n is the G-buffer's (kTangentGBufferNormal, read at the full-res
+// pixel (scale i, scale j)) or the face normal cross(dP/du, dP/dv) of the gradient frame
+// (kTangentFaceNormal: the same plane, so the same slopes up to rounding). The gradient frame
+// stays where n is not finite or zero, or n.r is degenerate: (n.r)^2 <= kNormalDegenerate n.n r.r.
+enum TangentSource { kTangentGradient = 0, kTangentGBufferNormal = 1, kTangentFaceNormal = 2 };
+constexpr float kNormalDegenerate = 1e-12f;   // |cos(n, r)| <= 1e-6
+constexpr float kFloatMax = 3.40282347e+38f;  // n.n above it (inf) or NaN: no normal
+
 struct TangentArgs {
   int width = 0, height = 0;  // AO resolution
   std::ptrdiff_t stride = 0;
@@ -129,6 +140,14 @@ struct TangentArgs {
   bool perspective = true;
   float* zu = nullptr;  // same stride
   float* zv = nullptr;
+  int source = kTangentGradient;
+  // kTangentGBufferNormal: dense full-res normal planes (row length normalStride); AO texel (i, j)
+  // reads (normalScale i, normalScale j).
+  const float* nx = nullptr;
+  const float* ny = nullptr;
+  const float* nz = nullptr;
+  std::ptrdiff_t normalStride = 0;
+  int normalScale = 1;
 };
 
 // All AO planes share `stride` and point at pixel (0,0). `depth` has an apron of at least

@@ -64,6 +64,37 @@ void PrepareRowsScalar(const PrepareArgs& a, int y0, int y1) {
   }
 }
 
+namespace {
+
+// TangentArgs' normal tangents at AO texel (i, j), over the gradient frame in zu, zv.
+void NormalSlopes(const TangentArgs& a, std::ptrdiff_t i, int j, float z0, float rx, float ry, float& zu, float& zv) {
+  const float g = a.perspective ? z0 : 1.0f;
+  const float ax = a.kx * g, ay = a.ky * g;
+  float nx, ny, nz;
+  if (a.source == kTangentGBufferNormal) {
+    const std::ptrdiff_t k = std::ptrdiff_t(j) * a.normalScale * a.normalStride + i * a.normalScale;
+    nx = a.nx[k];
+    ny = a.ny[k];
+    nz = a.nz[k];
+  } else {
+    // u = a_u + r zu, v = a_v + r zv; n = u x v.
+    const float ux = ax + rx * zu, uy = ry * zu, uz = -zu;
+    const float vx = rx * zv, vy = ay + ry * zv, vz = -zv;
+    nx = uy * vz - uz * vy;
+    ny = uz * vx - ux * vz;
+    nz = ux * vy - uy * vx;
+  }
+  const float nr = (nx * rx + ny * ry) - nz;
+  const float nn = (nx * nx + ny * ny) + nz * nz;
+  const float rr = (rx * rx + ry * ry) + 1.0f;
+  if (nn > 0.0f && nn <= kFloatMax && nr * nr > (kNormalDegenerate * nn) * rr) {
+    zu = -(nx * ax) / nr;
+    zv = -(ny * ay) / nr;
+  }
+}
+
+}  // namespace
+
 void TangentRowsScalar(const TangentArgs& a, int j0, int j1) {
   const std::ptrdiff_t stride = a.stride;
   const std::ptrdiff_t rowLen = RoundUp16(a.width);
@@ -103,8 +134,11 @@ void TangentRowsScalar(const TangentArgs& a, int j0, int j1) {
       };
       const float zr = a.depth[c + 1], zl = a.depth[c - 1];
       const float zd = a.depth[c + stride], zup = a.depth[c - stride];
-      a.zu[c] = slope(zr, i + 1 < a.width && zr > 0.0f, zl, i >= 1 && zl > 0.0f, true);
-      a.zv[c] = slope(zd, j + 1 < a.height && zd > 0.0f, zup, j >= 1 && zup > 0.0f, false);
+      float zu = slope(zr, i + 1 < a.width && zr > 0.0f, zl, i >= 1 && zl > 0.0f, true);
+      float zv = slope(zd, j + 1 < a.height && zd > 0.0f, zup, j >= 1 && zup > 0.0f, false);
+      if (a.source != kTangentGradient) NormalSlopes(a, i, j, z0, rx, ry, zu, zv);
+      a.zu[c] = zu;
+      a.zv[c] = zv;
     }
   }
 }

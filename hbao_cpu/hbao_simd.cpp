@@ -162,6 +162,52 @@ HWY_INLINE V Slope(V z0, V zf, M fValid, V zb, M bValid, V k, V along, V across)
   return hn::IfThenElseZero(hn::Or(fValid, bValid), slope);
 }
 
+// See NormalSlopes (hbao_scalar.cpp): the normal tangents of n lanes at AO texels (i.., j) over
+// the gradient frame su, sv. G-buffer normals past the width (or every other one at half
+// resolution) go through a buffer, so no read leaves the dense planes.
+template <bool kPerspective, class D, class V>
+HWY_INLINE void NormalSlopes(D d, const TangentArgs& a, std::ptrdiff_t i, int j, V z0, V rx, V ry, V& su, V& sv) {
+  const V zero = hn::Zero(d);
+  const V g = kPerspective ? z0 : hn::Set(d, 1.0f);
+  const V ax = hn::Mul(hn::Set(d, a.kx), g), ay = hn::Mul(hn::Set(d, a.ky), g);
+  V nx, ny, nz;
+  if (a.source == kTangentGBufferNormal) {
+    const int n = int(hn::Lanes(d));
+    const std::ptrdiff_t row = std::ptrdiff_t(j) * a.normalScale * a.normalStride;
+    if (a.normalScale == 1 && i + n <= a.width) {
+      nx = hn::LoadU(d, a.nx + row + i);
+      ny = hn::LoadU(d, a.ny + row + i);
+      nz = hn::LoadU(d, a.nz + row + i);
+    } else {
+      HWY_ALIGN float buf[3 * HWY_MAX_BYTES / sizeof(float)];
+      for (int l = 0; l < n; ++l) {
+        const bool in = i + l < a.width;
+        const std::ptrdiff_t k = row + (i + l) * a.normalScale;
+        buf[l] = in ? a.nx[k] : 0.0f;
+        buf[n + l] = in ? a.ny[k] : 0.0f;
+        buf[2 * n + l] = in ? a.nz[k] : 0.0f;
+      }
+      nx = hn::Load(d, buf);
+      ny = hn::Load(d, buf + n);
+      nz = hn::Load(d, buf + 2 * n);
+    }
+  } else {
+    const V ux = hn::Add(ax, hn::Mul(rx, su)), uy = hn::Mul(ry, su), uz = hn::Neg(su);
+    const V vx = hn::Mul(rx, sv), vy = hn::Add(ay, hn::Mul(ry, sv)), vz = hn::Neg(sv);
+    nx = hn::Sub(hn::Mul(uy, vz), hn::Mul(uz, vy));
+    ny = hn::Sub(hn::Mul(uz, vx), hn::Mul(ux, vz));
+    nz = hn::Sub(hn::Mul(ux, vy), hn::Mul(uy, vx));
+  }
+  const V nr = hn::Sub(hn::Add(hn::Mul(nx, rx), hn::Mul(ny, ry)), nz);
+  const V nn = hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz));
+  const V rr = hn::Add(hn::Add(hn::Mul(rx, rx), hn::Mul(ry, ry)), hn::Set(d, 1.0f));
+  const auto ok = hn::And(hn::And(hn::Gt(nn, zero), hn::Le(nn, hn::Set(d, kFloatMax))),
+                          hn::Gt(hn::Mul(nr, nr), hn::Mul(hn::Mul(hn::Set(d, kNormalDegenerate), nn), rr)));
+  // Lanes that keep the gradient frame may divide by zero here; IfThenElse drops them.
+  su = hn::IfThenElse(ok, hn::Div(hn::Neg(hn::Mul(nx, ax)), nr), su);
+  sv = hn::IfThenElse(ok, hn::Div(hn::Neg(hn::Mul(ny, ay)), nr), sv);
+}
+
 template <bool kPerspective>
 void TangentRowsT(const TangentArgs& a, int j0, int j1) {
   const hn::ScalableTag<float> d;
@@ -187,8 +233,9 @@ void TangentRowsT(const TangentArgs& a, int j0, int j1) {
       const auto lValid = hn::And(hn::RebindMask(d, hn::Gt(xi, hn::Zero(di))), hn::Gt(zl, zero));
       const auto dValid = hasDown ? hn::Gt(zd, zero) : hn::FirstN(d, 0);
       const auto uValid = hasUp ? hn::Gt(zup, zero) : hn::FirstN(d, 0);
-      const auto su = Slope<kPerspective>(z0, zr, rValid, zl, lValid, kx, rx, ry);
-      const auto sv = Slope<kPerspective>(z0, zd, dValid, zup, uValid, ky, ry, rx);
+      auto su = Slope<kPerspective>(z0, zr, rValid, zl, lValid, kx, rx, ry);
+      auto sv = Slope<kPerspective>(z0, zd, dValid, zup, uValid, ky, ry, rx);
+      if (a.source != kTangentGradient) NormalSlopes<kPerspective>(d, a, i, int(j), z0, rx, ry, su, sv);
       hn::StoreU(hn::IfThenElseZero(centre, su), d, a.zu + c);
       hn::StoreU(hn::IfThenElseZero(centre, sv), d, a.zv + c);
     }

@@ -51,11 +51,12 @@ inline HbaoSettings UnfilteredSettings(SsaoMethod method, int nd, int ns, double
 
 // The shared-pipeline axes the SIMD tests sweep with their variant counter (variant % 4 is the
 // inner loop's index): resolution, tangent source, normals, off-screen policy and pattern size
-// (0: per-pixel random angles).
+// (0: per-pixel random angles). Tangents: the gradient frame (variant % 4 < 2), G-buffer normals
+// at full (variant % 8 == 2) and half resolution (7), face normals at half (3) and full (6).
 inline void SetPipelineVariant(HbaoSettings& s, int variant) {
   s.resolution = variant % 2 ? HbaoResolution::kHalf : HbaoResolution::kFull;
   s.tangent = variant % 4 >= 2 ? HbaoTangent::kNormal : HbaoTangent::kGradient;
-  s.normals = variant % 4 == 3 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
+  s.normals = variant % 8 == 3 || variant % 8 == 6 ? HbaoNormals::kReconstruct : HbaoNormals::kGBuffer;
   s.offscreen = variant % 3 == 1 ? HbaoOffscreen::kUnoccluded : HbaoOffscreen::kClamp;
   s.patternSize = variant % 3 == 2 ? 0 : (variant % 2 ? 4 : 3);
 }

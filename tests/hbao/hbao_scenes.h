@@ -78,6 +78,24 @@ inline Intersector TiltedPlane() {
   return [n](const Ray& r) { return HitPlane(r, n, 0.0, 0); };
 }
 
+// The tilted plane with a sphere of radius rho half sunk into it below `target`'s foot point:
+// the control scene of the open-plane test (occlusion where the sphere meets the plane).
+inline Intersector PlaneWithSphere(glm::dvec3 target, double rho) {
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
+  const glm::dvec3 c = target - glm::dot(n, target) * n + 0.5 * rho * n;
+  return [n, c, rho](const Ray& r) -> std::optional<AnalyticHit> {
+    std::optional<AnalyticHit> best = HitPlane(r, n, 0.0, 0);
+    const glm::dvec3 oc = r.origin - c;
+    const double b = glm::dot(oc, r.direction), q = glm::dot(oc, oc) - rho * rho;
+    const double disc = b * b - q;
+    if (disc >= 0.0) {
+      const double t = -b - std::sqrt(disc);
+      if (t > 0.0 && (!best || t < best->t)) best = AnalyticHit{t, glm::normalize(r.origin + t * r.direction - c), 1};
+    }
+    return best;
+  };
+}
+
 // A V-shaped valley along the world z axis with interior opening angle phi (rad), edge on the
 // z axis, opening towards +y: face A is x <= 0, face B is x >= 0, each rising at (pi - phi)/2.
 inline Intersector Crease(double phi) {

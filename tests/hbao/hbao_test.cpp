@@ -311,6 +311,53 @@ GBuffer SteppedDepth(int w, int h, float left, float right) {
   return g;
 }
 
+// Face normals (HbaoNormals::kReconstruct) are cross(dP/du, dP/dv) of the gradient frame, whose
+// tangent plane is that frame, so `tangent: normal` with them must give the gradient frame's AO up
+// to the rounding of the slopes: about ten float operations, 1e-6 relative on slopes below ~10
+// here, so ~1e-5 in sin t, and A is Lipschitz in sin t with constant <= 1 (the horizon sum is
+// continuous in t). The G-buffer's exact normals on the sphere are another frame: the control
+// that the comparison sees a change of frame. Both implementations, both resolutions, perspective
+// and orthographic (the kernels' two branches).
+TEST(HbaoTangents, FaceNormalsGiveTheGradientFrame) {
+  Camera ortho = Camera::LookAt({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
+  ortho.projection = Projection::kOrthographic;
+  ortho.orthoHeight = 3.3;
+  ortho.width = 131;
+  ortho.height = 97;
+  for (const Camera& cam : {test::Perspective({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, 133, 101), ortho}) {
+    const GBuffer g = test::MakeGBuffer(cam, test::PlaneWithSphere({0.0, 0.0, 0.0}, 0.9));
+    for (HbaoResolution res : {HbaoResolution::kFull, HbaoResolution::kHalf}) {
+      for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {
+        HbaoSettings s;
+        s.resolution = res;
+        s.implementation = impl;
+        s.radiusWorld = 1.1;
+        s.blurRadius = 0;
+        const HbaoResult gradient = RunHbao(g, s);
+        s.tangent = HbaoTangent::kNormal;
+        s.normals = HbaoNormals::kReconstruct;
+        const HbaoResult face = RunHbao(g, s);
+        s.normals = HbaoNormals::kGBuffer;
+        const HbaoResult exact = RunHbao(g, s);
+        double faceDiff = 0.0, exactDiff = 0.0;
+        for (std::size_t k = 0; k < gradient.rawAccessibility.size(); ++k) {
+          faceDiff =
+              std::max(faceDiff, double(std::abs(face.rawAccessibility.data[k] - gradient.rawAccessibility.data[k])));
+          exactDiff =
+              std::max(exactDiff, double(std::abs(exact.rawAccessibility.data[k] - gradient.rawAccessibility.data[k])));
+        }
+        const std::string what = std::string(cam.projection == Projection::kOrthographic ? "ortho " : "perspective ") +
+                                 Name(res) + (impl == HbaoImplementation::kSimd ? " simd" : " twin");
+        if (std::getenv("AO_HBAO_VERBOSE"))
+          std::printf("tangents %s: max |dA| face normals %.3g, G-buffer normals %.3g\n", what.c_str(), faceDiff,
+                      exactDiff);
+        EXPECT_LE(faceDiff, 1e-5) << what;
+        EXPECT_GT(exactDiff, 1e-3) << what << ": the sphere's normals must change the frame somewhere";
+      }
+    }
+  }
+}
+
 TEST(HbaoFilters, ConstantStaysExactlyConstant) {
   const GBuffer g = SteppedDepth(37, 23, 2.0f, 2.3f);
   for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {

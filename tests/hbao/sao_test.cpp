@@ -47,26 +47,8 @@ bool Geometry(const GBuffer& g, int x, int y) {
   return z > 0.0f && std::isfinite(z) && g.id(x, y) >= 0;
 }
 
+using test::PlaneWithSphere;
 using test::TiltedPlane;
-
-// The tilted plane with a sphere of radius rho half sunk into it below `target`'s foot point:
-// the control scene of the open-plane test (occlusion where the sphere meets the plane).
-test::Intersector PlaneWithSphere(glm::dvec3 target, double rho) {
-  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 1.0, 0.2));
-  const glm::dvec3 c = target - glm::dot(n, target) * n + 0.5 * rho * n;
-  return [n, c, rho](const Ray& r) -> std::optional<test::AnalyticHit> {
-    std::optional<test::AnalyticHit> best = test::HitPlane(r, n, 0.0, 0);
-    const glm::dvec3 oc = r.origin - c;
-    const double b = glm::dot(oc, r.direction), q = glm::dot(oc, oc) - rho * rho;
-    const double disc = b * b - q;
-    if (disc >= 0.0) {
-      const double t = -b - std::sqrt(disc);
-      if (t > 0.0 && (!best || t < best->t))
-        best = test::AnalyticHit{t, glm::normalize(r.origin + t * r.direction - c), 1};
-    }
-    return best;
-  };
-}
 
 // On an exact plane n.v^ is float noise (<= ~20u (D/F + 1), sao_scalar.cpp), below the default
 // bias 0.1 and below the kernel's bias floor 32u (D/F + 1), so A is exactly 1 for every bias,
