@@ -266,12 +266,7 @@ TEST(GtaoCrease, ClosedFormWithinDerivedBound) {
 // bound holds on every pixel (a more grazing view may exceed it by design: thickness inf still
 // ends at the ray). This test found the transported cosine passing 1 (NaN in acos) once.
 TEST(GtaoBitmask, InfiniteThicknessIsTheHorizonMethodUpToSectors) {
-  Camera top = Camera::LookAt({0.0, 0.0, 10.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
-  top.projection = Projection::kOrthographic;
-  top.orthoHeight = 3.1;
-  top.width = 97;
-  top.height = 61;
-  const GBuffer gTop = test::HeightfieldGBuffer(top, test::HeightfieldBumps());
+  const GBuffer gTop = test::TopViewHeightfield(97, 61);
   // Perspective: a floor, a wall and a quad floating in front of it (depth edges, halos).
   const Camera persp = Perspective({0.3, 0.2, 5.0}, {0.0, -0.1, 0.0}, 97, 61);
   const GBuffer gPersp = test::MakeGBuffer(persp, [](const Ray& r) -> std::optional<test::AnalyticHit> {

@@ -32,6 +32,15 @@ inline Camera Perspective(glm::dvec3 eye, glm::dvec3 target, int w, int h, doubl
   return c;
 }
 
+// An orthographic camera looking from `eye` at `target` (up +y), w x h pixels, `height` world
+// units of view.
+inline Camera Orthographic(glm::dvec3 eye, glm::dvec3 target, int w, int h, double height) {
+  Camera c = Perspective(eye, target, w, h);
+  c.projection = Projection::kOrthographic;
+  c.orthoHeight = height;
+  return c;
+}
+
 // Fills every plane of a G-buffer from primary rays through the pixel centres.
 inline GBuffer MakeGBuffer(const Camera& cam, const Intersector& intersect) {
   GBuffer g;

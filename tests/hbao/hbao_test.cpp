@@ -319,12 +319,8 @@ GBuffer SteppedDepth(int w, int h, float left, float right) {
 // that the comparison sees a change of frame. Both implementations, both resolutions, perspective
 // and orthographic (the kernels' two branches).
 TEST(HbaoTangents, FaceNormalsGiveTheGradientFrame) {
-  Camera ortho = Camera::LookAt({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0});
-  ortho.projection = Projection::kOrthographic;
-  ortho.orthoHeight = 3.3;
-  ortho.width = 131;
-  ortho.height = 97;
-  for (const Camera& cam : {test::Perspective({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, 133, 101), ortho}) {
+  for (const Camera& cam : {test::Perspective({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, 133, 101),
+                            test::Orthographic({0.4, 5.0, 3.0}, {0.0, 0.0, 0.0}, 131, 97, 3.3)}) {
     const GBuffer g = test::MakeGBuffer(cam, test::PlaneWithSphere({0.0, 0.0, 0.0}, 0.9));
     for (HbaoResolution res : {HbaoResolution::kFull, HbaoResolution::kHalf}) {
       for (HbaoImplementation impl : {HbaoImplementation::kSimd, HbaoImplementation::kScalarTwin}) {

@@ -23,13 +23,8 @@ namespace {
 
 constexpr double kU = 0x1.0p-24;  // float unit roundoff
 
+using test::Orthographic;
 using test::Perspective;
-Camera Orthographic(glm::dvec3 eye, glm::dvec3 target, int w, int h, double height) {
-  Camera c = Perspective(eye, target, w, h);
-  c.projection = Projection::kOrthographic;
-  c.orthoHeight = height;
-  return c;
-}
 
 HbaoSettings SaoSettingsFor(int samples) {
   HbaoSettings s;
