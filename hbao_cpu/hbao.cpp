@@ -742,8 +742,11 @@ void RunHbao(const GBuffer& gbuffer, const HbaoSettings& settings, HbaoWorkspace
   // Compulsory traffic, each plane once (HbaoTraffic).
   const double px = double(W) * H, apx = double(p.width) * p.height, f = sizeof(float);
   const double idBytes = gbuffer.id.SameSize(gbuffer.depth) ? f : 0.0;
+  // The G-buffer's normals, read at AO resolution for normal tangents.
+  const bool readsNormals = settings.tangent == HbaoTangent::kNormal && settings.normals == HbaoNormals::kGBuffer;
   result.traffic.prepareBytes = (f + idBytes) * px + (half || blur ? f * px : 0.0) + f * apx * (half ? 2.0 : 1.0) +
-                                3.0 * f * apx;             // G-buffer in; guide, depth (+ low guide) out; tangents
+                                3.0 * f * apx +  // G-buffer in; guide, depth (+ low guide) out; tangents
+                                (readsNormals ? 3.0 * f * apx : 0.0);
   result.traffic.aoBytes = 4.0 * f * apx + 2.0 * f * apx;  // depth, zu, zv in, AO out; the raw copy
   result.traffic.upsampleBytes = half ? 2.0 * f * apx + 2.0 * f * px : 0.0;
   result.traffic.blurBytes = blur ? 6.0 * f * px : 0.0;  // X: AO, guide in, tmp out; Y: the same
