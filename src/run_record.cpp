@@ -18,11 +18,21 @@
 
 namespace ao {
 
+namespace {
+std::string gCommit;
+}  // namespace
+
+std::string AovalVersion() { return gCommit.empty() ? std::string(AO_VERSION) : AO_VERSION "+" + gCommit; }
+
+void SetBuildCommit(const std::string& commit) { gCommit = commit; }
+
+std::string BuildType() { return AO_BUILD_TYPE; }
+
 nlohmann::json NewRunRecord(const std::string& command) {
   nlohmann::json j;
   j["tool"] = "aoval";
-  j["version"] = AO_VERSION;
-  j["build_type"] = AO_BUILD_TYPE;
+  j["version"] = AovalVersion();
+  j["build_type"] = BuildType();
   j["command"] = command;
   return j;
 }

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "ao/core/run_record.h"
 #include "cli_support.h"
 #include "support.h"
 
@@ -32,6 +33,26 @@ TEST(CliProcess, ExitCodesAndStreams) {
   EXPECT_EQ(r.code, 1) << r.Describe();
   EXPECT_EQ(r.err.rfind("aoval: ", 0), 0u) << r.err;
   EXPECT_EQ(Listing(dir), std::set<std::string>{});
+}
+
+// The executable names the commit it was built from (cmake/build_id.cmake), in --version and in
+// every record; the library alone (these in-process tests) keeps the bare project version.
+TEST(CliProcess, VersionNamesTheCommit) {
+  const std::string dir = ScratchDir("cli_process_version");
+  const std::string bare = NewRunRecord("test")["version"];
+  AovalResult r = RunAovalProcess({"--version"});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  ASSERT_EQ(r.out.rfind("aoval " + bare, 0), 0u) << r.out;
+  const std::string version = r.out.substr(6, r.out.find(' ', 6) - 6);
+  const AovalResult git = RunProgram({"/usr/bin/git", "-C", AO_SOURCE_DIR, "rev-parse", "--short=12", "HEAD"});
+  if (git.code == 0) {  // a source tree without git builds a bare version
+    const std::string head = git.out.substr(0, git.out.find('\n'));
+    EXPECT_EQ(version.rfind(bare + "+" + head, 0), 0u) << version << " vs HEAD " << head;
+  }
+  r = RunAovalProcess(
+      {"--json", dir + "/g.json", "gbuffer", "builtin:plane", "--resolution", "8x8", "--out", dir + "/g.exr"});
+  ASSERT_EQ(r.code, 0) << r.Describe();
+  EXPECT_EQ(ReadJson(dir + "/g.json")["version"], version);
 }
 
 TEST(CliProcess, EnvironmentFallbacks) {

@@ -37,6 +37,13 @@ TEST(CliUsage, HelpOnEverySubcommandExitsZeroWithUsage) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
 }
 
+TEST(CliUsage, VersionExitsZero) {
+  const AovalResult r = RunAoval({"--version"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "aoval " + AovalVersion() + " (" + BuildType() + ")\n");
+  EXPECT_EQ(r.err, "");
+}
+
 TEST(CliUsage, ScenesListsTheBuiltins) {
   const AovalResult r = RunAoval({"scenes"});
   ASSERT_EQ(r.code, 0) << r.Describe();

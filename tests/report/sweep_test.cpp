@@ -339,7 +339,12 @@ TEST(SweepCli, ShardedMergedEqualsUnsharded) {
 TEST(SweepCli, FailedShardIsRerunByTheCommandTheMergePrints) {
   const std::string d = test::ScratchDir("report_sweep_rerun");
   const std::string cfg = test::SourceDir() + "/reports/sweeps/smoke.json";
-  ASSERT_EQ(RunAovalLine("--threads 1 sweep " + cfg + " --out " + d + "/shard-0 --shard 0/2"), 0);
+  // Both shards by the executable, as a cluster runs them: it names its commit in the shards'
+  // version (cmake/build_id.cmake), which in-process runs do not, and the merge refuses a mixture.
+  ASSERT_EQ(std::system((test::AovalExe() + " --threads 1 sweep " + cfg + " --out " + d +
+                         "/shard-0 --shard 0/2 > /dev/null 2>&1")
+                            .c_str()),
+            0);
   fs::create_directories(d + "/shard-1");
   const std::string err = d + "/merge.err";
   const int status = std::system((test::AovalExe() + " sweep merge " + d + "/shard-0 " + d + "/shard-1 --out " + d +

@@ -28,3 +28,12 @@ target_compile_options(aoval_cli PRIVATE ${AO_GLUE_OPTIONS})
 target_link_libraries(aoval_cli PUBLIC aoval_settings ao_core ao_reference ao_hbao ao_report CLI11::CLI11 TBB::tbb)
 add_executable(aoval main.cpp)
 target_link_libraries(aoval PRIVATE aoval_cli)
+# The executable names its commit in --version and every record's "version" (0.1.0+<commit>): only
+# main.cpp includes the generated header, so a new commit recompiles one file and relinks aoval.
+set(AO_BUILD_ID_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/build_id.h)
+add_custom_target(aoval_build_id
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${AO_BUILD_ID_HEADER} -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
+  BYPRODUCTS ${AO_BUILD_ID_HEADER}
+  COMMENT "" VERBATIM)
+add_dependencies(aoval aoval_build_id)
+target_include_directories(aoval PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -14,6 +14,7 @@
 #include "ao/core/memory.h"
 #include "ao/core/parallel.h"
 #include "ao/core/progress.h"
+#include "ao/core/run_record.h"
 #include "ao/hbao/hbao.h"
 #include "commands.h"
 
@@ -74,6 +75,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   CLI::App app{"aoval: measures screen-space ambient occlusion (HBAO) against a ray-traced ground truth"};
   app.require_subcommand(1);
   app.fallthrough();
+  app.set_version_flag("--version", "aoval " + AovalVersion() + " (" + BuildType() + ")");
   GlobalOptions global;
   app.add_option("--threads", global.threads, "Worker threads (default: all cores); results do not depend on it")
       ->check(CLI::Range(1, 1024));
@@ -107,6 +109,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e, out, err);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e, out, err);
   } catch (const CLI::ParseError& e) {
     app.exit(e, out, err);

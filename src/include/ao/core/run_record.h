@@ -7,6 +7,15 @@
 
 namespace ao {
 
+// aoval's version: the project's (CMake's PROJECT_VERSION), then "+<commit>" once the executable
+// has named the commit it was built from (SetBuildCommit; tools/aoval/main.cpp, from
+// cmake/build_id.cmake), e.g. "0.1.0+1a2b3c4d5e6f" or "0.1.0+1a2b3c4d5e6f.dirty". Sweep shards
+// of two builds hash apart (sweep.h). In-process callers (the tests) keep the bare version.
+std::string AovalVersion();
+void SetBuildCommit(const std::string& commit);
+// CMake's build type of this build ("Release", "RelWithDebInfo", ...).
+std::string BuildType();
+
 // A JSON object pre-filled with {"tool": "aoval", "version", "build_type", "command"}.
 nlohmann::json NewRunRecord(const std::string& command);
 
