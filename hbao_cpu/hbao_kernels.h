@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 namespace ao::hbao_detail {
 
@@ -129,8 +130,8 @@ struct PrepareArgs {
 // (kTangentFaceNormal: the same plane, so the same slopes up to rounding). The gradient frame
 // stays where n is not finite or zero, or n.r is degenerate: (n.r)^2 <= kNormalDegenerate n.n r.r.
 enum TangentSource { kTangentGradient = 0, kTangentGBufferNormal = 1, kTangentFaceNormal = 2 };
-constexpr float kNormalDegenerate = 1e-12f;   // |cos(n, r)| <= 1e-6
-constexpr float kFloatMax = 3.40282347e+38f;  // n.n above it (inf) or NaN: no normal
+constexpr float kNormalDegenerate = 1e-12f;                     // |cos(n, r)| <= 1e-6
+constexpr float kFloatMax = std::numeric_limits<float>::max();  // n.n above it (inf) or NaN: no normal
 
 struct TangentArgs {
   int width = 0, height = 0;  // AO resolution
